@@ -70,6 +70,8 @@ def test_graph_answers_each_state_with_commands_of_its_stamp(context) -> None:
     assert [c.header.stamp.sec for c in commands] == [p[0] for p in poses]
     assert [s.header.stamp.sec for s in setpoints] == [p[0] for p in poses]
     assert len(paths) == 1 and len(paths[0].poses) > 1000
+    # stamped in simulation time like every other message: the mission's start
+    assert (paths[0].header.stamp.sec, paths[0].header.stamp.nanosec) == (0, 0)
     # the vessel starts where it is and sets off for the path ahead (the first lane leads
     # more than 130 m away from it), as the planner library does with the same inputs
     assert (setpoints[0].pose.position.x, setpoints[0].pose.position.y) == (-120.0, 0.0)

@@ -1,7 +1,8 @@
 """path_tracker: the key-hole path and the vehicle's deviation from it (eqs. 13-15).
 
-Subscribes ``vehicle/odom``; publishes ``mission/path`` (transient local) once and, for every
-odometry message, ``vehicle/tracking_error`` stamped with the odometry's stamp.
+Subscribes ``vehicle/odom``; publishes ``mission/path`` (transient local) once, stamped t = 0
+of simulation time (the plan holds from the start of the mission), and, for every odometry
+message, ``vehicle/tracking_error`` stamped with the odometry's stamp.
 """
 
 from __future__ import annotations
@@ -41,7 +42,7 @@ class PathTrackerNode(rclpy.node.Node):
     def path_message(self, spacing: float) -> Path:
         path = Path()
         path.header.frame_id = self.frame_id
-        path.header.stamp = self.get_clock().now().to_msg()
+        path.header.stamp = msgs.builtin_interfaces.Time()  # t = 0: the mission's start
         points = self.tracker.path.sample(spacing)
         for k, (x, y) in enumerate(points):
             pose = PoseStamped()
