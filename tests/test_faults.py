@@ -16,6 +16,7 @@ import signal
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 from pathlib import Path
 
@@ -364,36 +365,83 @@ def test_corrupt_bag_is_one_line_error(short_bag: Path, tmp_path: Path, verb: tu
 
 
 # -- a node restarted during a free-run mission ----------------------------------------------
+COMMAND_PROBE = """
+from dsm_runtime.ros import msgs, rclpy
+rclpy.init()
+node = rclpy.create_node('command_probe')
+node.create_subscription(
+    msgs.dsm_interfaces.TrackCommand, '/vehicle/track_cmd',
+    lambda m: print(m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec, flush=True), 10)
+try:
+    rclpy.spin(node)
+except KeyboardInterrupt:
+    pass
+"""
+
+
+class CommandProbe:
+    """Sim-time stamps of the /vehicle/track_cmd messages seen on the run's domain, in a
+    subprocess of its own; ``wait_for`` waits on what has arrived."""
+
+    def __init__(self, env: dict[str, str]) -> None:
+        self.stamps: list[float] = []
+        self.changed = threading.Condition()
+        self.process = subprocess.Popen([sys.executable, '-c', COMMAND_PROBE], env=env,
+                                        stdout=subprocess.PIPE, stderr=subprocess.DEVNULL,
+                                        text=True, cwd=REPO)
+        self.reader = threading.Thread(target=self._read, daemon=True)
+        self.reader.start()
+
+    def _read(self) -> None:
+        for line in self.process.stdout:
+            with self.changed:
+                self.stamps.append(float(line))
+                self.changed.notify_all()
+
+    def wait_for(self, condition, what: str) -> None:
+        with self.changed:
+            assert self.changed.wait_for(lambda: condition(self.stamps), timeout=WAIT_S), \
+                f'{what} ({len(self.stamps)} commands seen, last {self.stamps[-3:]})'
+
+    def stop(self) -> None:
+        self.process.kill()
+        self.process.wait()
+
+
 @pytest.mark.slow
 @pytest.mark.dds
 def test_killed_controller_is_respawned_in_free_run_and_the_graph_recovers(
         tmp_path: Path) -> None:
     out = tmp_path / 'bag'
     log = tmp_path / 'stderr.txt'
+    env = dsm_env()
+    probe = CommandProbe(env)
     with log.open('w') as stream:
         process = subprocess.Popen(
             [sys.executable, '-m', 'dsm_runtime.cli.main', 'run', '--realtime', '--duration',
-             '35', '--out', str(out), '--no-analysis', '--quiet'],
-            stdout=subprocess.DEVNULL, stderr=stream, env=dsm_env(), cwd=REPO)
+             '600', '--out', str(out), '--no-analysis', '--quiet'],
+            stdout=subprocess.DEVNULL, stderr=stream, env=env, cwd=REPO)
     try:
-        deadline = time.monotonic() + WAIT_S
-        victims: list[int] = []
-        while not victims:
-            assert process.poll() is None and time.monotonic() < deadline, log.read_text()
-            if "started 'sim'" in log.read_text():
-                victims = [pid for pid in descendants(process.pid)
-                           if {'dsm_control', 'ratio_controller'} <= set(arguments(pid))
-                           and _parent_of(pid) == process.pid]
-            time.sleep(0.2)
-        time.sleep(8.0)  # commands flowing
+        probe.wait_for(lambda s: len(s) >= 20, 'no track commands flowing')
+        victims = [pid for pid in descendants(process.pid)
+                   if {'dsm_control', 'ratio_controller'} <= set(arguments(pid))
+                   and _parent_of(pid) == process.pid]
+        assert len(victims) == 1, log.read_text()[-3000:]
         os.kill(victims[0], signal.SIGKILL)
+        with probe.changed:
+            before = len(probe.stamps) - 1  # the last command seen before the kill
+        # the respawned controller answers again, for more than 3 s of sim time
+        probe.wait_for(lambda s: _recovered(s[before:]) > 3.0,
+                       f'the respawned controller did not answer for 3 s: {log.read_text()}')
+        process.send_signal(signal.SIGINT)
         status = process.wait(timeout=WAIT_S)
     finally:
+        probe.stop()
         if process.poll() is None:
             process.kill()
             process.wait()
     text = log.read_text()
-    assert status == 0, text[-3000:]
+    assert status == 128 + signal.SIGINT, text[-3000:]
     assert "'ratio_controller' was killed by signal SIGKILL: respawning" in text, text[-3000:]
     reader = BagReader(out)
     commands = [deserialize(d, t) for _, t, _, d in reader.messages(['/vehicle/track_cmd'])]
@@ -403,3 +451,12 @@ def test_killed_controller_is_respawned_in_free_run_and_the_graph_recovers(
     outage = max(range(len(gaps)), key=gaps.__getitem__)
     assert gaps[outage] > 1.0, gaps
     assert stamps[-1] - stamps[outage + 1] > 3.0, (stamps[outage], stamps[-1])
+
+
+def _recovered(stamps: list[float]) -> float:
+    """Sim time covered by the commands after the largest gap (the outage) of ``stamps``."""
+    if len(stamps) < 2:
+        return 0.0
+    gaps = [b - a for a, b in itertools.pairwise(stamps)]
+    outage = max(range(len(gaps)), key=gaps.__getitem__)
+    return stamps[-1] - stamps[outage + 1] if gaps[outage] > 1.0 else 0.0
