@@ -97,7 +97,7 @@ def dump_information(information: dict[str, Any]) -> str:
 
 def write_metadata(directory: Path, summary: BagSummary) -> None:
     """Write metadata.yaml atomically (temporary file, then rename)."""
-    _write_information(directory, bag_information(summary))
+    write_information(directory, bag_information(summary))
 
 
 def update_custom_data(directory: Path, values: dict[str, str]) -> None:
@@ -107,10 +107,10 @@ def update_custom_data(directory: Path, values: dict[str, str]) -> None:
     custom = information.get('custom_data') or {}
     custom.update({str(k): str(v) for k, v in values.items()})
     information['custom_data'] = custom
-    _write_information(directory, information)
+    write_information(directory, information)
 
 
-def _write_information(directory: Path, information: dict[str, Any]) -> None:
+def write_information(directory: Path, information: dict[str, Any]) -> None:
     text = dump_information({'rosbag2_bagfile_information': information})
     target = directory / METADATA_FILE
     tmp = target.with_name(METADATA_FILE + '.tmp')

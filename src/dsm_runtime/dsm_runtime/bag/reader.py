@@ -130,12 +130,15 @@ class BagReader:
     """Read a rosbag2 bag directory (metadata.yaml + .mcap) or a single .mcap file.
 
     Times are integer nanoseconds (the log time, i.e. receive time, of the messages).
+    ``use_metadata=False`` reads a directory's .mcap files alone, as if it had no
+    metadata.yaml (what a reindex starts from).
     """
 
-    def __init__(self, path: str | os.PathLike[str]) -> None:
+    def __init__(self, path: str | os.PathLike[str], *, use_metadata: bool = True) -> None:
         self.path = Path(path)
         self.warnings: list[str] = []
         self.metadata: dict[str, Any] | None = None
+        self._use_metadata = use_metadata
         if not self.path.exists():
             raise BagError(f"bag '{self.path}' does not exist")
         self.files = self._locate_files()
@@ -147,7 +150,7 @@ class BagReader:
         if self.path.is_file():
             return [self.path]
         metadata_path = self.path / METADATA_FILE
-        if metadata_path.is_file():
+        if self._use_metadata and metadata_path.is_file():
             self.metadata = read_metadata(metadata_path)
             storage = self.metadata.get('storage_identifier', 'mcap')
             if storage != 'mcap':
@@ -164,7 +167,7 @@ class BagReader:
         if not files:
             raise BagError(f"'{self.path}' is not a rosbag2 bag (no {METADATA_FILE}, no .mcap "
                            "file)")
-        if self.metadata is None:
+        if self.metadata is None and self._use_metadata:
             self.warnings.append(f"'{self.path}' has no {METADATA_FILE}: reading "
                                  f"{', '.join(f.name for f in files)} directly")
         return files
@@ -231,6 +234,17 @@ class BagReader:
         return sum(t.count for t in self._topics)
 
     @property
+    def file_statistics(self) -> list[tuple[Path, int, int, int]]:
+        """(file, message count, first and last log time) of each file."""
+        return [(scan.path, sum(scan.counts.values()), scan.start_ns, scan.end_ns)
+                for scan in self._scans]
+
+    @property
+    def embedded_ros_distro(self) -> str:
+        """ros_distro of the MCAP's 'rosbag2' metadata record ('' without one)."""
+        return str(self._embedded_information().get('ros_distro') or '')
+
+    @property
     def start(self) -> int:
         """Log time of the first message (0 for an empty bag)."""
         starts = [s.start_ns for s in self._scans if sum(s.counts.values())]
@@ -267,6 +281,11 @@ class BagReader:
 
     def _embedded_custom_data(self) -> dict[str, str] | None:
         """custom_data of the 'rosbag2' metadata record, for a bag without metadata.yaml."""
+        data = self._embedded_information().get('custom_data')
+        return data if isinstance(data, dict) else None
+
+    def _embedded_information(self) -> dict[str, Any]:
+        """The bag information rosbag2 stores in the MCAP ('rosbag2' metadata record)."""
         import yaml
 
         for scan in self._scans:
@@ -275,9 +294,9 @@ class BagReader:
                     info = yaml.safe_load(scan.rosbag2_metadata)
                 except yaml.YAMLError:
                     continue
-                if isinstance(info, dict) and isinstance(info.get('custom_data'), dict):
-                    return info['custom_data']
-        return None
+                if isinstance(info, dict):
+                    return info
+        return {}
 
     # -- messages -----------------------------------------------------------------------
     def messages(self, topics: Iterable[str] | None = None

@@ -177,6 +177,16 @@ def _info(args: argparse.Namespace) -> int:
     return 0
 
 
+def _reindex(args: argparse.Namespace) -> int:
+    from dsm_runtime.bag.reindex import reindex
+
+    result = reindex(args.bag_path)
+    for warning in result.warnings:
+        print(f'dsm: warning: {warning}', file=sys.stderr)
+    print(f"reindexed '{result.directory}': {result.describe()}")
+    return 0
+
+
 def _play(args: argparse.Namespace) -> int:
     reader = BagReader(args.bag_path)
     for warning in reader.warnings:
@@ -204,10 +214,11 @@ def _play(args: argparse.Namespace) -> int:
 class BagVerb:
     """Record, inspect and replay rosbag2 MCAP bags."""
 
-    description = 'bag record | info | play'
+    description = 'bag record | info | play | reindex'
 
     def add_arguments(self, parser: argparse.ArgumentParser) -> None:
-        sub = parser.add_subparsers(dest='subverb', metavar='{record,info,play}', required=True)
+        sub = parser.add_subparsers(dest='subverb', metavar='{record,info,play,reindex}',
+                                    required=True)
 
         p = sub.add_parser('record', help='record topics into a rosbag2 MCAP bag')
         p.add_argument('topics', nargs='*', help='topics to record')
@@ -239,6 +250,10 @@ class BagVerb:
                        help='seconds to wait (for discovery) before playing (0)')
         p.add_argument('--topics', nargs='+', help='play only these topics')
         p.set_defaults(handler=_play)
+
+        p = sub.add_parser('reindex', help="rebuild a bag's metadata.yaml from its .mcap files")
+        p.add_argument('bag_path', help='bag directory')
+        p.set_defaults(handler=_reindex)
 
     def main(self, args: argparse.Namespace) -> int:
         return args.handler(args)
