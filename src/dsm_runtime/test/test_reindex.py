@@ -75,7 +75,7 @@ def test_reindex_replaces_a_broken_metadata_file(tmp_path: Path) -> None:
 def test_reindex_errors_name_the_directory(tmp_path: Path) -> None:
     with pytest.raises(BagError, match='is not a bag directory'):
         reindex(tmp_path / 'missing')
-    with pytest.raises(BagError, match='no .mcap file'):
+    with pytest.raises(BagError, match=r'no \.mcap file'):
         reindex(tmp_path)
 
 
