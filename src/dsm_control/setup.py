@@ -13,7 +13,7 @@ setup(
     python_requires='>=3.10',
     install_requires=[
         'setuptools',
-        'numpy>=1.26,<3', 'dsm_runtime',
+        'numpy>=1.26,<3', 'scipy>=1.11,<2', 'dsm_runtime',
     ],
     extras_require={'test': [
         'pytest>=8,<10', 'scikit-fuzzy>=0.5,<0.6', 'networkx>=3,<4', 'PyYAML>=6,<7',

@@ -19,6 +19,11 @@
   <exec_depend>builtin_interfaces</exec_depend>
   <exec_depend>dsm_interfaces</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>python3-zstandard</exec_depend>
+  <exec_depend>python3-rosbags-pip</exec_depend>
+  <exec_depend>python3-mcap-pip</exec_depend>
+  <exec_depend>python3-cyclonedds-pip</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
 

@@ -9,6 +9,8 @@ setup(
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
+        # `dsm` on PATH in a sourced colcon workspace (the hooks colcon.pkg names)
+        ('share/' + package_name + '/hook', ['hook/dsm_path.dsv', 'hook/dsm_path.sh']),
     ],
     python_requires='>=3.10',
     install_requires=[
@@ -17,6 +19,7 @@ setup(
         'PyYAML>=6.0,<7',
         'rosbags>=0.10.9,<0.12',
         'mcap>=1.2,<2',
+        'zstandard>=0.22,<1',
         'cyclonedds>=0.10.5,<12',
     ],
     extras_require={'test': ['pytest>=8,<10', 'ruff>=0.5']},

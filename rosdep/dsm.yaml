@@ -1,0 +1,24 @@
+# rosdep rules for the workspace's PyPI-only dependencies (keys the package.xml files name).
+# Use: echo "yaml file://$PWD/rosdep/dsm.yaml" | sudo tee /etc/ros/rosdep/sources.list.d/50-dsm.list
+#      rosdep update && rosdep install --from-paths src examples --ignore-src -y
+python3-rosbags-pip:
+  debian:
+    pip:
+      packages: [rosbags]
+  ubuntu:
+    pip:
+      packages: [rosbags]
+python3-mcap-pip:
+  debian:
+    pip:
+      packages: [mcap]
+  ubuntu:
+    pip:
+      packages: [mcap]
+python3-cyclonedds-pip:
+  debian:
+    pip:
+      packages: [cyclonedds]
+  ubuntu:
+    pip:
+      packages: [cyclonedds]
