@@ -22,7 +22,7 @@ from pathlib import Path
 
 import pytest
 
-from dsm_runtime.bag import BagReader
+from dsm_runtime.bag import BagError, BagReader
 from dsm_runtime.messages import deserialize
 
 REPO = Path(__file__).resolve().parents[1]
@@ -169,6 +169,40 @@ def test_killed_controller_ends_the_run_naming_it(tmp_path: Path) -> None:
     timeouts = [e for e in events(mission.out) if e.code == 'lockstep_timeout']
     assert all(e.source == 'ratio_controller' for e in timeouts), timeouts
     assert BagReader(mission.out).custom_data['dsm.run.status'] == str(status)
+
+
+@pytest.mark.slow
+@pytest.mark.dds
+def test_killed_recorder_leaves_a_reindexed_bag(tmp_path: Path) -> None:
+    mission = Mission(tmp_path)
+    mission.wait_for_progress()
+    deadline = time.monotonic() + WAIT_S
+    while len(_flushed_odometry(mission.out)) < 5:  # the recorder has written some states
+        assert mission.process.poll() is None and time.monotonic() < deadline, \
+            mission.stderr()[-3000:]
+        time.sleep(0.2)
+    victims = [pid for pid in descendants(mission.process.pid)
+               if {'bag', 'record'} <= set(arguments(pid))
+               and _parent_of(pid) == mission.process.pid]
+    assert len(victims) == 1, [command_line(p) for p in descendants(mission.process.pid)]
+    os.kill(victims[0], signal.SIGKILL)
+    status = mission.wait()
+    text = mission.stderr()
+    assert status != 0, text[-3000:]
+    assert 'the recorder left no metadata.yaml; reindexed:' in text, text[-3000:]
+    assert 'no bag was written' not in text
+    assert (mission.out / 'metadata.yaml').is_file()
+    steps = odometry_steps(mission.out)  # what the recorder had flushed before it died
+    assert steps and steps == list(range(len(steps))), steps[:20]
+    assert BagReader(mission.out).custom_data['dsm.run.status'] == str(status)
+
+
+def _flushed_odometry(bag: Path) -> list[int]:
+    """The odometry steps on disk so far (the file is being written: a cut read)."""
+    try:
+        return odometry_steps(bag)
+    except BagError:  # not created yet
+        return []
 
 
 # -- Ctrl-C and SIGTERM of the launcher ----------------------------------------------------
