@@ -2,6 +2,8 @@
 
 The executable is the console_scripts entry point EXE of the installed distribution PKG
 (what colcon installs as lib/PKG/EXE). Usage: python -m dsm_runtime.launch.exec PKG EXE ...
+On the built-in runtime, an executable written against plain rclpy runs on it unchanged
+(:mod:`dsm_runtime.rclpy_alias`).
 """
 
 from __future__ import annotations
@@ -29,6 +31,12 @@ def resolve_executable(package: str, executable: str) -> metadata.EntryPoint:
 
 def run_executable(package: str, executable: str, args: list[str]) -> int:
     """Call the entry point with sys.argv = [executable, *args]; its exit status."""
+    from dsm_runtime.ros import RUNTIME
+
+    if RUNTIME == 'builtin':
+        from dsm_runtime import rclpy_alias
+
+        rclpy_alias.install()
     function = resolve_executable(package, executable).load()
     sys.argv = [executable, *args]
     try:

@@ -32,6 +32,7 @@ __all__ = [
     'get_message',
     'is_message',
     'message_definition',
+    'message_packages',
     'serialize',
     'set_fields',
     'to_dict',
@@ -67,6 +68,11 @@ def get_message(type_name: str) -> type:
         cls = _build(normalize_type_name(type_name))
         _CLASSES[type_name] = cls
     return cls
+
+
+def message_packages() -> set[str]:
+    """The names of the message packages the built-in classes cover."""
+    return _STORE.packages()
 
 
 def type_name_of(msg_or_cls: object) -> str:

@@ -105,6 +105,10 @@ class MessageStore:
             self._package_dirs = found
         return self._package_dirs
 
+    def packages(self) -> set[str]:
+        """Every message package this store can build classes of."""
+        return self._standard_packages | set(self.package_dirs())
+
     def _load_package(self, pkg: str) -> None:
         msg_dir = self.package_dirs().get(pkg)
         self._loaded.add(pkg)
