@@ -45,6 +45,15 @@ LATCHED_TOPICS = ('/mission/path',)
 RECORDER = 'recorder'
 
 
+def lockstep_start() -> dict[str, list[str]]:
+    """The simulator's lockstep start condition in a mission: every controller by name (a
+    node run in place of one left out carries its name) and the recorder are up, and the
+    recorder has subscribed."""
+    return {'lockstep.wait_for_nodes': [n.name for n in CONTROLLERS] + [RECORDER],
+            'lockstep.wait_subscribers': recorder_only_topics((SIM, *CONTROLLERS),
+                                                              RECORDED_TOPICS)}
+
+
 def recorder_only_topics(nodes: tuple[GraphNode, ...], recorded: tuple[str, ...]) -> list[str]:
     """'topic=1' for each recorded topic no node subscribes: once all of them have a
     subscriber, the recorder has subscribed (it takes every wanted topic it sees in one pass,

@@ -34,7 +34,7 @@ from dsm_bringup.graph import (
     RISER_SIM,
     SIM,
     GraphNode,
-    recorder_only_topics,
+    lockstep_start,
 )
 from dsm_runtime.cli.common import CliError
 
@@ -79,6 +79,12 @@ def add_mission_arguments(parser: argparse.ArgumentParser) -> None:
                              'vehicle driver elsewhere closes the loop; hil: the simulated '
                              'riser and vessel towed by an external driver (both free-run, '
                              '--duration is then wall time)')
+    parser.add_argument('--without', action='append', default=[], metavar='NODE',
+                        help='leave this node of the graph out (repeatable): a node of the same '
+                             'name started elsewhere takes its place (docs/user_nodes.md)')
+    parser.add_argument('--node', action='append', default=[], metavar='MODULE:CLASS',
+                        help='with --inprocess: build this rclpy Node class into the run, e.g. '
+                             'a node of your own in place of one left out (repeatable)')
     parser.add_argument('-p', '--param', action='append', default=[],
                         metavar='NODE.PARAM:=VALUE', help='override one parameter of a node')
     parser.add_argument('-r', '--remap', action='append', default=[],
@@ -102,6 +108,7 @@ class MissionPlan:
     remaps: dict[str, list[tuple[str, str]]] = field(default_factory=dict)
     assigned: frozenset[str] = frozenset()  # the nodes the command line gives -p
     custom_data: dict[str, str] = field(default_factory=dict)
+    user_nodes: tuple[type, ...] = ()  # --node classes built into an in-process run
 
 
 def _parse_override(text: str, known: set[str]) -> tuple[str, str, Any]:
@@ -155,12 +162,17 @@ def plan_mission(args: argparse.Namespace) -> MissionPlan:
     files = args.config or [default_config_dir() / name for name in CONFIG_FILES]
     for path in files:
         _check_config(path)
-    nodes = {'sim': (SIM, *CONTROLLERS), 'external': CONTROLLERS,
+    graph = {'sim': (SIM, *CONTROLLERS), 'external': CONTROLLERS,
              'hil': (RISER_SIM, *CONTROLLERS)}[args.vehicle]
+    nodes = _leave_out(graph, args.without)
+    user_nodes = _user_nodes(args.node, args.inprocess)
     overrides: dict[str, dict[str, Any]] = {n.name: {} for n in nodes}
     overrides.setdefault('sim', {})  # --duration and the config's duration live there
     assigned = set()
     for text in args.param:
+        if text.partition('.')[0] in args.without:
+            raise MissionError(f"-p '{text}': node '{text.partition('.')[0]}' is left out "
+                               '(--without); give your node its parameters yourself')
         node, name, value = _parse_override(text, set(overrides))
         overrides[node][name] = value
         assigned.add(node)
@@ -186,10 +198,46 @@ def plan_mission(args: argparse.Namespace) -> MissionPlan:
     if args.vehicle == 'sim':
         sim = overrides['sim']
         sim['mode'] = 'realtime' if realtime else 'lockstep'
-        sim['lockstep.wait_for_nodes'] = [n.name for n in CONTROLLERS] + [RECORDER]
-        sim['lockstep.wait_subscribers'] = recorder_only_topics(nodes, RECORDED_TOPICS)
+        sim.update(lockstep_start())
     return MissionPlan(files, overrides, out, args.inprocess, realtime, duration, nodes,
-                       args.vehicle, remaps, frozenset(assigned))
+                       args.vehicle, remaps, frozenset(assigned), user_nodes=user_nodes)
+
+
+def _leave_out(graph: tuple[GraphNode, ...], without: list[str]) -> tuple[GraphNode, ...]:
+    """The graph less the --without nodes (each must be one of it)."""
+    names = [n.name for n in graph]
+    for name in without:
+        if name == 'sim':
+            raise MissionError("--without 'sim': a vehicle of your own runs with --vehicle "
+                               'external (docs/vehicle_interface.md)')
+        if name not in names:
+            raise MissionError(f"--without '{name}': no such node in this mission (nodes: "
+                               f"{', '.join(names)})")
+    return tuple(n for n in graph if n.name not in without)
+
+
+def _user_nodes(specs: list[str], inprocess: bool) -> tuple[type, ...]:
+    """The --node MODULE:CLASS classes (imported here, before anything starts; code written
+    against plain rclpy imports on the built-in runtime too)."""
+    if specs and not inprocess:
+        raise MissionError('--node needs --inprocess; over DDS, start your node in its own '
+                           'process (ros2 run / dsm exec) with the name of the one left out')
+    from dsm_runtime.ros import RUNTIME
+
+    if specs and RUNTIME == 'builtin':
+        from dsm_runtime import rclpy_alias
+
+        rclpy_alias.install()
+    classes = []
+    for spec in specs:
+        module, sep, name = spec.partition(':')
+        if not sep or not module or not name.isidentifier():
+            raise MissionError(f"--node '{spec}': expected MODULE:CLASS")
+        try:
+            classes.append(getattr(importlib.import_module(module), name))
+        except (ImportError, AttributeError) as exc:
+            raise MissionError(f"--node '{spec}': cannot import: {exc}") from None
+    return tuple(classes)
 
 
 def _realtime(args: argparse.Namespace, mode: Any) -> bool:
@@ -291,6 +339,7 @@ def run_inprocess(plan: MissionPlan, params: list[Path], progress: Progress) -> 
     try:
         _build_nodes(plan.nodes, nodes)
         _check_declared(plan, nodes)
+        _build_user_nodes(plan.user_nodes, nodes)
         writer = BagWriter(plan.out, custom_data=plan.custom_data)
         # the simulator publishes /clock; with an external vehicle the wall clock rules
         sim_time = rclpy.parameter.Parameter('use_sim_time', value=plan.vehicle == 'sim')
@@ -305,7 +354,7 @@ def run_inprocess(plan: MissionPlan, params: list[Path], progress: Progress) -> 
             executor.add_node(node)
         limit = plan.duration if plan.vehicle == 'external' else None
         stop = _spin_until_signal(executor, rclpy, limit)
-        return EXIT_SIGNAL_BASE + stop if stop else nodes[0].exit_status
+        return EXIT_SIGNAL_BASE + stop if stop else getattr(nodes[0], 'exit_status', 0)
     finally:
         if writer is not None:
             writer.close()
@@ -353,6 +402,16 @@ def _build_nodes(graph_nodes: Any, nodes: list[Any], **kwargs: Any) -> None:
         raise MissionError(str(exc)) from None
 
 
+def _build_user_nodes(classes: tuple[type, ...], nodes: list[Any]) -> None:
+    """Build each --node class into ``nodes``; a construction failure is one line."""
+    for cls in classes:
+        try:
+            nodes.append(cls())
+        except Exception as exc:
+            raise MissionError(f'--node {cls.__module__}:{cls.__qualname__}: '
+                               f'{type(exc).__name__}: {exc}') from None
+
+
 def _check_declared(plan: MissionPlan, nodes: list[Any]) -> None:
     """A -p override of a parameter its node does not declare (a typo) is refused."""
     for node in nodes:
@@ -384,15 +443,23 @@ def _spin_until_signal(executor: Any, rclpy: Any, time_limit: float | None) -> i
 
 def recorder_spec(plan: MissionPlan, qos_file: Path) -> Any:
     """The recorder process: `dsm bag record`, or on a ROS 2 machine `ros2 bag record -s mcap`
-    with the same options (the custom data is written into the bag after the run)."""
+    with the same topics (the custom data is written into the bag after the run).
+
+    `dsm bag record` stamps what it receives with /clock time. `ros2 bag record --use-sim-time`
+    writes nothing until /clock is non-zero, and a lockstep mission's first states are
+    stamped t = 0, so on ROS the receive times are the wall clock's; the analysis reads the
+    header stamps, which are sim time either way."""
     from dsm_runtime.launch import NodeSpec
 
-    options = ['-o', str(plan.out), *(['--use-sim-time'] if plan.vehicle == 'sim' else []),
-               '--qos-profile-overrides-path', str(qos_file), *RECORDED_TOPICS]
+    sim_time = plan.vehicle == 'sim'
+    common = ['-o', str(plan.out), '--qos-profile-overrides-path', str(qos_file)]
     custom = [f'{key}={value}' for key, value in plan.custom_data.items()]
     return NodeSpec('dsm_runtime', 'dsm', label_name=RECORDER,
-                    arguments=['bag', 'record', *options, '--custom-data', *custom],
-                    ros_command=['ros2', 'bag', 'record', '-s', 'mcap', *options])
+                    arguments=['bag', 'record', *common,
+                               *(['--use-sim-time'] if sim_time else []), *RECORDED_TOPICS,
+                               '--custom-data', *custom],
+                    ros_command=['ros2', 'bag', 'record', '-s', 'mcap', '--node-name', RECORDER,
+                                 *common, *RECORDED_TOPICS])
 
 
 def run_processes(plan: MissionPlan, params: list[Path], workdir: Path,
@@ -448,6 +515,8 @@ def run_mission(args: argparse.Namespace) -> int:
         'dsm.run.runtime': RUNTIME, 'dsm.run.transport': transport,
         'dsm.run.vehicle': plan.vehicle,
         'dsm.run.mode': 'realtime' if plan.realtime else 'lockstep',
+        'dsm.run.without': ','.join(args.without),
+        'dsm.run.user_nodes': ','.join(args.node),
         'dsm.parameters': _parameters_text(plan.config_files),
         'dsm.overrides': yaml.safe_dump(plan.overrides, sort_keys=False),
     })
@@ -466,8 +535,14 @@ def run_mission(args: argparse.Namespace) -> int:
             progress.close()
     wall = time.monotonic() - progress.start
     if not (plan.out / 'metadata.yaml').is_file():
-        print(f'dsm run: no bag was written to {plan.out}', file=sys.stderr)
-        return status or 1
+        if not plan.out.is_dir() or not any(plan.out.glob('*.mcap')):
+            print(f'dsm run: no bag was written to {plan.out}', file=sys.stderr)
+            return status or 1
+        from dsm_runtime.bag.reindex import reindex
+
+        recovered = reindex(plan.out)  # a recorder that was killed leaves no metadata.yaml
+        print(f'dsm run: the recorder left no metadata.yaml; reindexed: '
+              f'{recovered.describe()}', file=sys.stderr)
     update_custom_data(plan.out, {
         **plan.custom_data,
         'dsm.run.wall_s': f'{wall:.3f}', 'dsm.run.sim_s': f'{progress.sim_time:.3f}',

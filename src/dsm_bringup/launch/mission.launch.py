@@ -1,56 +1,114 @@
 """ROS 2 launch file of the coordinated mining mission.
 
-    ros2 launch dsm_bringup mission.launch.py [duration:=1100.0] [bag:=bags/mission]
+    ros2 launch dsm_bringup mission.launch.py [duration:=1100.0] [bag:=bags/<date>_mission]
+        [without:=NODE[,NODE...]] [analyze:=true]
 
-Starts the simulator, the four control nodes and ``ros2 bag record -s mcap`` of every topic;
-the launch ends when the simulator ends the mission. ``dsm run`` does the same with progress
-display and the analysis; off ROS it is the only way.
+Starts the simulator, the four control nodes and ``ros2 bag record -s mcap`` of the mission's
+topics (as node ``recorder``); the simulator starts the lockstep mission once every node and
+the recorder's subscriptions are up, so the bag holds every state from t = 0. When the
+simulator ends the mission the recorder is stopped, ``dsm analyze`` writes analysis.json and
+the plots into the bag directory, and the launch ends. ``without`` leaves nodes out, for
+nodes of your own of the same names (docs/user_nodes.md). ``dsm run`` does the same with a
+progress display; off ROS it is the only way.
 """
 
+import datetime
 import os
+import signal
+import tempfile
 
 from ament_index_python.packages import get_package_share_directory
 from launch import LaunchDescription
-from launch.actions import DeclareLaunchArgument, EmitEvent, ExecuteProcess, RegisterEventHandler
+from launch.actions import (
+    DeclareLaunchArgument,
+    EmitEvent,
+    ExecuteProcess,
+    LogInfo,
+    OpaqueFunction,
+    RegisterEventHandler,
+)
 from launch.event_handlers import OnProcessExit
 from launch.events import Shutdown
+from launch.events.process import SignalProcess
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 
-CONFIG_FILES = ('vehicle.yaml', 'riser.yaml', 'control.yaml', 'mission.yaml')
-CONTROL_NODES = (
-    ('dsm_control', 'path_tracker'),
-    ('dsm_control', 'speed_controller'),
-    ('dsm_control', 'ratio_controller'),
-    ('dsm_control', 'vessel_planner'),
+from dsm_bringup.graph import (
+    CONTROLLERS,
+    LATCHED_TOPICS,
+    RECORDED_TOPICS,
+    RECORDER,
+    SIM,
+    lockstep_start,
 )
+
+CONFIG_FILES = ('vehicle.yaml', 'riser.yaml', 'control.yaml', 'mission.yaml')
+
+
+def _qos_overrides() -> str:
+    """rosbag2's QoS override file for the latched topics (a temporary file)."""
+    with tempfile.NamedTemporaryFile('w', prefix='dsm_recorder_qos_', suffix='.yaml',
+                                     delete=False) as file:
+        for topic in LATCHED_TOPICS:
+            file.write(f'{topic}:\n  durability: transient_local\n  depth: 1\n')
+    return file.name
+
+
+def _mission(context, *args, **kwargs):
+    share = get_package_share_directory('dsm_bringup')
+    params = [os.path.join(share, 'config', name) for name in CONFIG_FILES]
+    duration = float(LaunchConfiguration('duration').perform(context))
+    bag = LaunchConfiguration('bag').perform(context) or os.path.join(
+        'bags', datetime.datetime.now().strftime('%Y%m%d-%H%M%S_mission'))
+    without = {name for name in LaunchConfiguration('without').perform(context).split(',')
+               if name}
+    graph = (SIM, *CONTROLLERS)
+    unknown = without - {n.name for n in graph}
+    if unknown:
+        raise RuntimeError(f"without: no such node: {', '.join(sorted(unknown))} (nodes: "
+                           f"{', '.join(n.name for n in graph)})")
+    started = {}
+    for node in graph:
+        if node.name in without:
+            continue
+        extra = [{'duration': duration, 'mode': 'lockstep', **lockstep_start()}] \
+            if node is SIM else []
+        started[node.name] = Node(package=node.package, executable=node.executable,
+                                  name=node.name, output='screen',
+                                  parameters=[*params, *extra])
+    record = ExecuteProcess(
+        cmd=['ros2', 'bag', 'record', '-s', 'mcap', '--node-name', RECORDER, '-o', bag,
+             '--qos-profile-overrides-path', _qos_overrides(), *RECORDED_TOPICS],
+        output='screen', sigterm_timeout='10')
+    actions = [record, *started.values()]
+    end = [EmitEvent(event=SignalProcess(signal_number=signal.SIGINT,
+                                         process_matcher=lambda action: action is record))]
+    if 'sim' in started:
+        actions.append(RegisterEventHandler(OnProcessExit(target_action=started['sim'],
+                                                          on_exit=end)))
+    after_bag = [EmitEvent(event=Shutdown(reason='mission ended'))]
+    if LaunchConfiguration('analyze').perform(context).lower() in ('true', '1', 'yes'):
+        analyze = ExecuteProcess(
+            cmd=['dsm', 'analyze', bag, '--json', os.path.join(bag, 'analysis.json'),
+                 '--plots', os.path.join(bag, 'plots')], output='screen')
+        after_bag = [LogInfo(msg=f'analysing {bag}'), analyze]
+        actions.append(RegisterEventHandler(OnProcessExit(
+            target_action=analyze,
+            on_exit=[EmitEvent(event=Shutdown(reason='mission analysed'))])))
+    actions.append(RegisterEventHandler(OnProcessExit(target_action=record,
+                                                      on_exit=after_bag)))
+    return actions
 
 
 def generate_launch_description():
-    share = get_package_share_directory('dsm_bringup')
-    params = [os.path.join(share, 'config', name) for name in CONFIG_FILES]
-    duration = LaunchConfiguration('duration')
-    sim = Node(
-        package='dsm_sim', executable='sim', name='sim', output='screen',
-        parameters=[*params, {'duration': duration}],
-    )
-    controllers = [
-        Node(package=pkg, executable=exe, name=exe, output='screen', parameters=params)
-        for pkg, exe in CONTROL_NODES
-    ]
-    record = ExecuteProcess(
-        cmd=['ros2', 'bag', 'record', '-s', 'mcap', '-a', '--use-sim-time',
-             '-o', LaunchConfiguration('bag')],
-        output='screen',
-    )
-    end_with_sim = RegisterEventHandler(
-        OnProcessExit(target_action=sim,
-                      on_exit=[EmitEvent(event=Shutdown(reason='mission ended'))])
-    )
     return LaunchDescription([
         DeclareLaunchArgument('duration', default_value='1100.0',
                               description='simulated mission time, s'),
-        DeclareLaunchArgument('bag', default_value='bags/mission',
-                              description='output rosbag2 directory'),
-        record, *controllers, sim, end_with_sim,
+        DeclareLaunchArgument('bag', default_value='',
+                              description='output rosbag2 directory (bags/<date>_mission)'),
+        DeclareLaunchArgument('without', default_value='',
+                              description='comma-separated nodes to leave out'),
+        DeclareLaunchArgument('analyze', default_value='true',
+                              description='analyse the bag when the mission ends'),
+        OpaqueFunction(function=_mission),
     ])
