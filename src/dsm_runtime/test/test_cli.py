@@ -236,7 +236,7 @@ def test_record_then_play_over_dds(tmp_path: Path, dds_env: dict[str, str]) -> N
     recorder = Started('bag', 'record', '-o', str(bag), '/chatter', env=dds_env)
     try:
         recorder.wait_for_stderr('Recording to')
-        pub = dsm('topic', 'pub', '-r', '50', '-t', '25', '-p', '0', '/chatter',
+        pub = dsm('topic', 'pub', '-r', '50', '-t', '25', '-p', '0', '-w', '1', '/chatter',
                   'std_msgs/msg/String', '{data: recorded}', env=dds_env, timeout=30)
         assert pub.returncode == 0, pub.stderr
         time.sleep(0.5)

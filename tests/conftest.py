@@ -1,0 +1,69 @@
+"""Fixtures of the end-to-end tests: the workspace built by colcon on ROS 2 Jazzy."""
+
+from __future__ import annotations
+
+import os
+import shlex
+import subprocess
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[1]
+ROS_SETUP = Path(os.environ.get('DSM_ROS_SETUP', '/opt/ros/jazzy/env.sh'))
+
+
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    """Tests marked `ros` are skipped, with the reason, where ROS 2 Jazzy is absent."""
+    if ROS_SETUP.is_file():
+        return
+    skip = pytest.mark.skip(reason=f'ROS 2 Jazzy is not installed ({ROS_SETUP} absent)')
+    for item in items:
+        if 'ros' in item.keywords:
+            item.add_marker(skip)
+
+
+class RosShell:
+    """Runs commands in bash with ROS and the built workspace sourced."""
+
+    def __init__(self, install: Path) -> None:
+        self.install = install
+
+    def env(self, domain: int, **extra: str) -> dict[str, str]:
+        env = {k: v for k, v in os.environ.items() if not k.startswith(('DSM_', 'PYTEST'))}
+        env.update(ROS_DOMAIN_ID=str(domain), ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
+                   PYTHONUNBUFFERED='1', **extra)
+        return env
+
+    def script(self, command: list[str] | str) -> str:
+        text = command if isinstance(command, str) else shlex.join(command)
+        return (f'source {shlex.quote(str(ROS_SETUP))} && '
+                f'source {shlex.quote(str(self.install / "setup.bash"))} && exec {text}')
+
+    def run(self, command: list[str] | str, domain: int, timeout: float = 600.0,
+            **extra: str) -> subprocess.CompletedProcess[str]:
+        return subprocess.run(['bash', '-c', self.script(command)], capture_output=True,
+                              text=True, timeout=timeout, env=self.env(domain, **extra),
+                              cwd=REPO)
+
+    def start(self, command: list[str] | str, domain: int, log: Path,
+              **extra: str) -> subprocess.Popen[bytes]:
+        with log.open('w') as stream:
+            return subprocess.Popen(['bash', '-c', self.script(command)], stdout=stream,
+                                    stderr=subprocess.STDOUT, env=self.env(domain, **extra),
+                                    cwd=REPO, start_new_session=True)
+
+
+@pytest.fixture(scope='session')
+def ros(tmp_path_factory) -> RosShell:
+    """The workspace, built by colcon into a temporary directory."""
+    base = tmp_path_factory.mktemp('colcon')
+    shell = RosShell(base / 'install')
+    build = (f'source {shlex.quote(str(ROS_SETUP))} && colcon --log-base {base / "log"} build '
+             f'--build-base {base / "build"} --install-base {base / "install"} '
+             '--event-handlers console_cohesion-')
+    result = subprocess.run(['bash', '-c', build], capture_output=True, text=True, timeout=900,
+                            cwd=REPO,
+                            env={k: v for k, v in os.environ.items() if not k.startswith('DSM_')})
+    assert result.returncode == 0, (result.stdout + result.stderr)[-5000:]
+    return shell
