@@ -5,6 +5,9 @@ from __future__ import annotations
 import os
 import shlex
 import subprocess
+import sys
+import threading
+from collections.abc import Callable, Iterator
 from pathlib import Path
 
 import pytest
@@ -52,6 +55,64 @@ class RosShell:
             return subprocess.Popen(['bash', '-c', self.script(command)], stdout=stream,
                                     stderr=subprocess.STDOUT, env=self.env(domain, **extra),
                                     cwd=REPO, start_new_session=True)
+
+
+COMMAND_PROBE = """
+from dsm_runtime.ros import msgs, rclpy
+rclpy.init()
+node = rclpy.create_node('command_probe')
+node.create_subscription(
+    msgs.dsm_interfaces.TrackCommand, '/vehicle/track_cmd',
+    lambda m: print(m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec, flush=True), 10)
+try:
+    rclpy.spin(node)
+except KeyboardInterrupt:
+    pass
+"""
+
+
+class CommandProbe:
+    """Sim-time stamps of the /vehicle/track_cmd messages seen on the run's domain, in a
+    subprocess of its own; ``wait_for`` waits on what has arrived."""
+
+    def __init__(self, env: dict[str, str]) -> None:
+        self.stamps: list[float] = []
+        self.changed = threading.Condition()
+        self.process = subprocess.Popen([sys.executable, '-c', COMMAND_PROBE], env=env,
+                                        stdout=subprocess.PIPE, stderr=subprocess.DEVNULL,
+                                        text=True, cwd=REPO)
+        self.reader = threading.Thread(target=self._read, daemon=True)
+        self.reader.start()
+
+    def _read(self) -> None:
+        for line in self.process.stdout:
+            with self.changed:
+                self.stamps.append(float(line))
+                self.changed.notify_all()
+
+    def wait_for(self, condition: Callable[[list[float]], bool], what: str,
+                 timeout: float = 90.0) -> None:
+        with self.changed:
+            assert self.changed.wait_for(lambda: condition(self.stamps), timeout=timeout), \
+                f'{what} ({len(self.stamps)} commands seen, last {self.stamps[-3:]})'
+
+    def stop(self) -> None:
+        self.process.kill()
+        self.process.wait()
+
+
+@pytest.fixture
+def command_probe() -> Iterator[Callable[[dict[str, str]], CommandProbe]]:
+    """Start CommandProbes on a domain's environment; they end with the test."""
+    probes: list[CommandProbe] = []
+
+    def start(env: dict[str, str]) -> CommandProbe:
+        probes.append(CommandProbe(env))
+        return probes[-1]
+
+    yield start
+    for probe in probes:
+        probe.stop()
 
 
 @pytest.fixture(scope='session')

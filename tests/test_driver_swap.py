@@ -48,15 +48,35 @@ def messages(bag: Path, topic: str) -> list:
 
 @pytest.mark.slow
 @pytest.mark.dds
-def test_external_vehicle_closes_the_loop(tmp_path: Path, domain_env: dict[str, str]) -> None:
+def test_external_vehicle_closes_the_loop(tmp_path: Path, domain_env: dict[str, str],
+                                          command_probe) -> None:
     out = tmp_path / 'external'
-    # 10 s of wall time: on a loaded machine the controller processes take seconds to start
-    result = run_with_reference_driver(domain_env, '--vehicle', 'external', '--duration', '10',
-                                       '--out', str(out), '--quiet')
-    assert result.returncode == 0, result.stderr[-3000:]
+    probe = command_probe(domain_env)
+    driver = subprocess.Popen(
+        [sys.executable, '-m', 'dsm_runtime.cli.main', 'exec', 'dsm_sim', 'reference_driver'],
+        env=domain_env, cwd=REPO, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    with (tmp_path / 'run.log').open('w') as log:
+        run = subprocess.Popen([sys.executable, '-m', 'dsm_runtime.cli.main', 'run', '--vehicle',
+                                'external', '--duration', '600', '--out', str(out), '--quiet'],
+                               env=domain_env, cwd=REPO, stdout=log, stderr=subprocess.STDOUT)
+    try:
+        # the loop is closed once the controllers answer the driver: 30 commands, then stop
+        probe.wait_for(lambda stamps: len(stamps) >= 30, 'no track commands', timeout=180.0)
+        run.send_signal(signal.SIGINT)
+        status = run.wait(timeout=120)
+    finally:
+        for process in (run, driver):
+            if process.poll() is None:
+                process.send_signal(signal.SIGINT)
+                try:
+                    process.wait(timeout=10)
+                except subprocess.TimeoutExpired:
+                    process.kill()
+                    process.wait()
+    assert status == 128 + signal.SIGINT, (tmp_path / 'run.log').read_text()[-3000:]
     odom = messages(out, '/vehicle/odom')
     commands = messages(out, '/vehicle/track_cmd')
-    assert len(odom) > 20 and len(commands) > 10  # the controllers start later than the driver
+    assert len(odom) > 20 and len(commands) >= 20
     assert odom[-1].pose.pose.position.x > 0.5  # the driver moved the vehicle on commands
     assert max(c.left_speed for c in commands) > 0.1
     metrics = json.loads((out / 'analysis.json').read_text())

@@ -16,7 +16,6 @@ import signal
 import subprocess
 import sys
 import tempfile
-import threading
 import time
 from pathlib import Path
 
@@ -399,57 +398,14 @@ def test_corrupt_bag_is_one_line_error(short_bag: Path, tmp_path: Path, verb: tu
 
 
 # -- a node restarted during a free-run mission ----------------------------------------------
-COMMAND_PROBE = """
-from dsm_runtime.ros import msgs, rclpy
-rclpy.init()
-node = rclpy.create_node('command_probe')
-node.create_subscription(
-    msgs.dsm_interfaces.TrackCommand, '/vehicle/track_cmd',
-    lambda m: print(m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec, flush=True), 10)
-try:
-    rclpy.spin(node)
-except KeyboardInterrupt:
-    pass
-"""
-
-
-class CommandProbe:
-    """Sim-time stamps of the /vehicle/track_cmd messages seen on the run's domain, in a
-    subprocess of its own; ``wait_for`` waits on what has arrived."""
-
-    def __init__(self, env: dict[str, str]) -> None:
-        self.stamps: list[float] = []
-        self.changed = threading.Condition()
-        self.process = subprocess.Popen([sys.executable, '-c', COMMAND_PROBE], env=env,
-                                        stdout=subprocess.PIPE, stderr=subprocess.DEVNULL,
-                                        text=True, cwd=REPO)
-        self.reader = threading.Thread(target=self._read, daemon=True)
-        self.reader.start()
-
-    def _read(self) -> None:
-        for line in self.process.stdout:
-            with self.changed:
-                self.stamps.append(float(line))
-                self.changed.notify_all()
-
-    def wait_for(self, condition, what: str) -> None:
-        with self.changed:
-            assert self.changed.wait_for(lambda: condition(self.stamps), timeout=WAIT_S), \
-                f'{what} ({len(self.stamps)} commands seen, last {self.stamps[-3:]})'
-
-    def stop(self) -> None:
-        self.process.kill()
-        self.process.wait()
-
-
 @pytest.mark.slow
 @pytest.mark.dds
 def test_killed_controller_is_respawned_in_free_run_and_the_graph_recovers(
-        tmp_path: Path) -> None:
+        tmp_path: Path, command_probe) -> None:
     out = tmp_path / 'bag'
     log = tmp_path / 'stderr.txt'
     env = dsm_env()
-    probe = CommandProbe(env)
+    probe = command_probe(env)
     with log.open('w') as stream:
         process = subprocess.Popen(
             [sys.executable, '-m', 'dsm_runtime.cli.main', 'run', '--realtime', '--duration',
@@ -470,7 +426,6 @@ def test_killed_controller_is_respawned_in_free_run_and_the_graph_recovers(
         process.send_signal(signal.SIGINT)
         status = process.wait(timeout=WAIT_S)
     finally:
-        probe.stop()
         if process.poll() is None:
             process.kill()
             process.wait()

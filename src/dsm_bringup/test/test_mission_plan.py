@@ -20,12 +20,15 @@ def plan(tmp_path: Path, *argv: str):
 def test_recorder_is_ros2_bag_record_mcap_on_a_ros_machine(tmp_path: Path) -> None:
     spec = recorder_spec(plan(tmp_path), tmp_path / 'qos.yaml')
     ros = spec.command([], use_ros=True)
-    assert ros[:5] == ['ros2', 'bag', 'record', '-s', 'mcap']
-    assert ros[5:8] == ['-o', str(tmp_path / 'bag'), '--use-sim-time']
+    assert ros[:7] == ['ros2', 'bag', 'record', '-s', 'mcap', '--node-name', 'recorder']
+    assert ros[7:9] == ['-o', str(tmp_path / 'bag')]
+    # rosbag2 on sim time would drop the states stamped t = 0 (it waits for a non-zero /clock)
+    assert '--use-sim-time' not in ros
     assert ros[-len(RECORDED_TOPICS):] == list(RECORDED_TOPICS)
     builtin = spec.command([], use_ros=False)
     start = builtin.index('bag')
     assert builtin[start:start + 3] == ['bag', 'record', '-o'] and '--custom-data' in builtin
+    assert '--use-sim-time' in builtin
     assert 'ros2' not in builtin
 
 
