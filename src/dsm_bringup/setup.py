@@ -20,7 +20,7 @@ setup(
         'numpy>=1.26,<3', 'matplotlib>=3.6,<4', 'PyYAML>=6.0,<7',
         'dsm_runtime', 'dsm_sim', 'dsm_control',
     ],
-    extras_require={'test': ['pytest>=8,<10']},
+    extras_require={'test': ['pytest>=8,<10', 'websockets>=13,<18']},
     zip_safe=True,
     maintainer='DSM simulator maintainers',
     maintainer_email='dsm@example.org',

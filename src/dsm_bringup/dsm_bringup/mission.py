@@ -478,8 +478,9 @@ def run_mission(args: argparse.Namespace) -> int:
         from dsm_bringup.analysis import analyze_bag
         from dsm_bringup.analysis.report import format_summary
 
-        metrics = analyze_bag(plan.out, plan.out / 'analysis.json', plan.out / 'plots')
+        metrics = analyze_bag(plan.out, plan.out / 'analysis.json', plan.out / 'plots',
+                              plan.out / 'analysis.html')
         print(format_summary(metrics))
-        print(f'analysis: {plan.out / "analysis.json"}, plots in {plan.out / "plots"}',
-              file=sys.stderr)
+        print(f'analysis: {plan.out / "analysis.json"}, {plan.out / "analysis.html"}, plots in '
+              f'{plan.out / "plots"}', file=sys.stderr)
     return status

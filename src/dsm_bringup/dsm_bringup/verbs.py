@@ -8,24 +8,32 @@ from pathlib import Path
 
 
 class AnalyzeVerb:
-    """Analyse a mission bag: metrics against the paper, JSON, and Figs. 15-18."""
+    """Analyse a mission bag: metrics against the paper, JSON, Figs. 15-18, an HTML page."""
 
     def add_arguments(self, parser: argparse.ArgumentParser) -> None:
         parser.add_argument('bag', type=Path, help='rosbag2 directory of a mission')
         parser.add_argument('--json', type=Path, default=None, help='write the metrics here')
         parser.add_argument('--plots', type=Path, default=None,
                             help='write fig15..fig18 PNG files into this directory')
+        parser.add_argument('--html', type=Path, default=None,
+                            help='write the report page here (default with --json: '
+                                 'analysis.html beside the JSON)')
 
     def main(self, args: argparse.Namespace) -> int:
         from dsm_bringup.analysis import analyze_bag
         from dsm_bringup.analysis.report import format_summary
 
-        metrics = analyze_bag(args.bag, args.json, args.plots)
+        html = args.html
+        if html is None and args.json is not None:
+            html = args.json.with_name('analysis.html')
+        metrics = analyze_bag(args.bag, args.json, args.plots, html)
         for warning in metrics['bag_warnings']:
             print(f'dsm: warning: {warning}', file=sys.stderr)
         print(format_summary(metrics))
         if args.json is not None:
             print(f'metrics written to {args.json}', file=sys.stderr)
+        if html is not None:
+            print(f'report page written to {html}', file=sys.stderr)
         return 0
 
 

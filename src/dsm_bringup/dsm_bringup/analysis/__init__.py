@@ -38,19 +38,40 @@ def run_info(custom_data: dict[str, str]) -> dict[str, Any]:
     return info
 
 
-def analyze_bag(bag: Path, json_path: Path | None = None,
-                plots_dir: Path | None = None) -> dict[str, Any]:
-    """Compute the mission metrics of ``bag``; write the JSON and the plots if asked."""
+def analyze_bag(bag: Path, json_path: Path | None = None, plots_dir: Path | None = None,
+                html_path: Path | None = None) -> dict[str, Any]:
+    """Compute the mission metrics of ``bag``; write the JSON, the plots and the HTML page
+    if asked."""
     start = time.perf_counter()
     series, custom = read_series(bag)
     metrics = mission_metrics(series, run_info(custom))
     metrics['analysis_s'] = time.perf_counter() - start
     metrics['bag_warnings'] = series.bag_warnings
-    if plots_dir is not None:
-        from dsm_bringup.analysis.plots import write_plots
+    if plots_dir is not None or html_path is not None:
+        from dsm_bringup.analysis.plots import render_plots, write_plots
 
-        metrics['plots'] = [str(p) for p in write_plots(series, plots_dir)]
+        pngs = render_plots(series)
+        if plots_dir is not None:
+            metrics['plots'] = [str(p) for p in write_plots(pngs, plots_dir)]
+        if html_path is not None:
+            write_html(bag, html_path, metrics, custom, pngs)
     if json_path is not None:
         json_path.parent.mkdir(parents=True, exist_ok=True)
         json_path.write_text(json.dumps(_json_safe(metrics), indent=2) + '\n')
     return metrics
+
+
+def write_html(bag: Path, path: Path, metrics: dict[str, Any], custom: dict[str, str],
+               pngs: dict[str, bytes]) -> None:
+    """The report page of ``bag``, configuration compared with the shipped config/."""
+    from dsm_bringup.analysis.html import default_parameters, report_html
+    from dsm_bringup.mission import CONFIG_FILES, MissionError, default_config_dir
+
+    try:
+        config_dir = default_config_dir()
+    except MissionError:  # an install without the shipped config: nothing to compare with
+        defaults: dict[str, Any] = {}
+    else:
+        defaults = default_parameters([config_dir / name for name in CONFIG_FILES])
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(report_html(bag, metrics, custom, pngs, defaults))

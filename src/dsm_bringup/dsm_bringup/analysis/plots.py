@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import io
+from collections.abc import Callable
 from pathlib import Path
 
 import matplotlib
@@ -12,15 +14,15 @@ import matplotlib.pyplot as plt
 from dsm_bringup.analysis.metrics import MissionSeries
 
 
-def _save(fig, out: Path, name: str) -> Path:
-    path = out / name
+def _png(fig) -> bytes:
+    buffer = io.BytesIO()
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    fig.savefig(buffer, dpi=120, format='png')
     plt.close(fig)
-    return path
+    return buffer.getvalue()
 
 
-def fig15_trajectory(s: MissionSeries, out: Path) -> Path:
+def fig15_trajectory(s: MissionSeries) -> bytes:
     """Fig. 15: actual and predetermined trajectories, and the deviation over time."""
     fig, (ax_a, ax_b) = plt.subplots(1, 2, figsize=(12, 5))
     if s.path_xy.size:
@@ -31,20 +33,20 @@ def fig15_trajectory(s: MissionSeries, out: Path) -> Path:
     ax_b.plot(s.t_tracking, s.e, 'b', lw=0.8)
     ax_b.axhline(0.0, color='k', lw=0.5)
     ax_b.set(xlabel='time (s)', ylabel='trajectory deviation e (m)', title='(b) deviation')
-    return _save(fig, out, 'fig15_trajectory.png')
+    return _png(fig)
 
 
-def fig16_slip(s: MissionSeries, out: Path) -> Path:
+def fig16_slip(s: MissionSeries) -> bytes:
     """Fig. 16: slip of the left and right tracks."""
     fig, ax = plt.subplots(figsize=(10, 4))
     ax.plot(s.t_slip, 100 * s.slip[:, 0], lw=0.8, label='left track')
     ax.plot(s.t_slip, 100 * s.slip[:, 1], lw=0.8, label='right track')
     ax.set(xlabel='time (s)', ylabel='slip (%)', title='Track slip')
     ax.legend()
-    return _save(fig, out, 'fig16_slip.png')
+    return _png(fig)
 
 
-def fig17_buffer_modules(s: MissionSeries, out: Path) -> Path:
+def fig17_buffer_modules(s: MissionSeries) -> bytes:
     """Fig. 17: plan and elevation paths of the buffer and the buoyancy modules."""
     fig, (ax_p, ax_e) = plt.subplots(1, 2, figsize=(12, 5))
     ax_p.plot(s.buffer_xyz[:, 0], s.buffer_xyz[:, 1], label='buffer')
@@ -57,21 +59,36 @@ def fig17_buffer_modules(s: MissionSeries, out: Path) -> Path:
     ax_e.set(xlabel='x (m)', ylabel='z (m)', title='(b) elevation')
     ax_p.legend()
     ax_e.legend()
-    return _save(fig, out, 'fig17_buffer_modules.png')
+    return _png(fig)
 
 
-def fig18_forces(s: MissionSeries, out: Path) -> Path:
+def fig18_forces(s: MissionSeries) -> bytes:
     """Fig. 18: the three components of the riser force on the vehicle (vehicle frame)."""
     fig, ax = plt.subplots(figsize=(10, 4))
     for k, label in enumerate(('F_x longitudinal', 'F_y lateral', 'F_z vertical')):
         ax.plot(s.t_wrench, s.force_body[:, k] / 1e3, lw=0.8, label=label)
     ax.set(xlabel='time (s)', ylabel='force (kN)', title='Riser force on the vehicle')
     ax.legend()
-    return _save(fig, out, 'fig18_forces.png')
+    return _png(fig)
 
 
-def write_plots(s: MissionSeries, out: Path) -> list[Path]:
-    """Write all four figures into ``out`` (created if missing); return their paths."""
+FIGURES: dict[str, Callable[[MissionSeries], bytes]] = {
+    'fig15_trajectory': fig15_trajectory,
+    'fig16_slip': fig16_slip,
+    'fig17_buffer_modules': fig17_buffer_modules,
+    'fig18_forces': fig18_forces,
+}
+
+
+def render_plots(s: MissionSeries) -> dict[str, bytes]:
+    """Figs. 15-18 as PNG bytes, by file stem."""
+    return {name: draw(s) for name, draw in FIGURES.items()}
+
+
+def write_plots(pngs: dict[str, bytes], out: Path) -> list[Path]:
+    """Write the rendered figures into ``out`` (created if missing); return their paths."""
     out.mkdir(parents=True, exist_ok=True)
-    return [fig(s, out) for fig in (fig15_trajectory, fig16_slip, fig17_buffer_modules,
-                                    fig18_forces)]
+    paths = [out / f'{name}.png' for name in pngs]
+    for path, data in zip(paths, pngs.values(), strict=True):
+        path.write_bytes(data)
+    return paths
