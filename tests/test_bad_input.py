@@ -18,6 +18,8 @@ from pathlib import Path
 
 import pytest
 
+from dsm_runtime.bag import BagWriter
+from dsm_runtime.messages import serialize
 from dsm_runtime.rclpy_compat import Context, SingleThreadedExecutor
 from dsm_runtime.rclpy_compat.node import Node
 from dsm_runtime.rclpy_compat.parameter import Parameter
@@ -97,6 +99,10 @@ CLI_CASES = [
      'malformed YAML for std_msgs/msg/String values'),
     ('missing-bag-info', ('bag', 'info', '{tmp}/nobag'), "bag '{tmp}/nobag' does not exist"),
     ('missing-bag-analyze', ('analyze', '{tmp}/nobag'), "bag '{tmp}/nobag' does not exist"),
+    ('animation-without-riser-state', ('analyze', '{odom_bag}', '--animate', '{tmp}/film.mp4'),
+     "bag '{odom_bag}' has no /riser/state messages: nothing to animate"),
+    ('animation-unknown-file-type', ('analyze', '{odom_bag}', '--animate', '{tmp}/film.avi'),
+     "animation '{tmp}/film.avi': unknown file type '.avi' (use .mp4 or .gif)"),
     ('directory-not-a-bag', ('bag', 'info', '{tmp}'), "'{tmp}' is not a rosbag2 bag"),
     ('missing-launch-file', ('launch', '{tmp}/missing.launch.yaml'),
      "launch file '{tmp}/missing.launch.yaml' does not exist"),
@@ -114,9 +120,14 @@ def test_cli_bad_input_is_one_error_line(tmp_path: Path, arguments: tuple[str, .
                                          needle: str) -> None:
     (tmp_path / 'malformed.yaml').write_text('sim:\n  ros__parameters: [unclosed\n')
     (tmp_path / 'section.yaml').write_text('sim:\n  ros__parameters: 5\n')
-    before = sorted(p.name for p in tmp_path.iterdir())
+    if any('{odom_bag}' in a for a in arguments):  # a bag of odometry alone
+        with BagWriter(tmp_path / 'odom_bag') as writer:
+            writer.write(writer.add_topic('/vehicle/odom', 'nav_msgs/msg/Odometry'), 0,
+                         serialize(msgs.nav_msgs.Odometry()))
+    before = sorted(str(p.relative_to(tmp_path)) for p in tmp_path.rglob('*'))
     def fill(text: str) -> str:
-        return text.replace('{tmp}', str(tmp_path)).replace('{out}', str(tmp_path / 'bag'))
+        return (text.replace('{tmp}', str(tmp_path)).replace('{out}', str(tmp_path / 'bag'))
+                .replace('{odom_bag}', str(tmp_path / 'odom_bag')))
 
     env = dict(os.environ, DSM_RUNTIME='builtin', ROS_DOMAIN_ID=str(random.randint(100, 200)))
     result = subprocess.run([sys.executable, '-m', 'dsm_runtime.cli.main',
@@ -128,7 +139,8 @@ def test_cli_bad_input_is_one_error_line(tmp_path: Path, arguments: tuple[str, .
     assert len(errors) == 1 and errors[0].startswith('dsm: error: '), result.stderr
     assert errors[0] == result.stderr.strip().splitlines()[-1], result.stderr
     assert fill(needle) in errors[0], result.stderr
-    assert sorted(p.name for p in tmp_path.iterdir()) == before, 'something was written'
+    assert sorted(str(p.relative_to(tmp_path)) for p in tmp_path.rglob('*')) == before, (
+        'something was written')
 
 
 def test_node_run_on_its_own_refuses_an_undeclared_parameter() -> None:

@@ -21,6 +21,8 @@
   <exec_depend>dsm_control</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
+  <exec_depend>python3-pil</exec_depend>
+  <exec_depend>ffmpeg</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-websockets</test_depend>

@@ -17,7 +17,7 @@ setup(
     python_requires='>=3.10',
     install_requires=[
         'setuptools',
-        'numpy>=1.26,<3', 'matplotlib>=3.6,<4', 'PyYAML>=6.0,<7',
+        'numpy>=1.26,<3', 'matplotlib>=3.6,<4', 'Pillow>=9.1,<14', 'PyYAML>=6.0,<7',
         'dsm_runtime', 'dsm_sim', 'dsm_control',
     ],
     extras_require={'test': ['pytest>=8,<10', 'websockets>=13,<18']},

@@ -6,6 +6,8 @@ import argparse
 import sys
 from pathlib import Path
 
+ANIMATION_NAME = 'mission.mp4'
+
 
 class AnalyzeVerb:
     """Analyse a mission bag: metrics against the paper, JSON, Figs. 15-18, an HTML page."""
@@ -18,11 +20,22 @@ class AnalyzeVerb:
         parser.add_argument('--html', type=Path, default=None,
                             help='write the report page here (default with --json: '
                                  'analysis.html beside the JSON)')
+        parser.add_argument('--animate', nargs='?', const='', default=None,
+                            metavar='FILE.mp4|.gif',
+                            help='film the mission in 3-D and in plan, sped up to about '
+                                 f'60 s (default file: BAG/{ANIMATION_NAME})')
 
     def main(self, args: argparse.Namespace) -> int:
         from dsm_bringup.analysis import analyze_bag
         from dsm_bringup.analysis.report import format_summary
 
+        film = None
+        if args.animate is not None:
+            from dsm_bringup.analysis import animation
+
+            film = Path(args.animate) if args.animate else args.bag / ANIMATION_NAME
+            animation.check_output(film)  # a bad request is refused before anything is written
+            animation.check_bag(args.bag)
         html = args.html
         if html is None and args.json is not None:
             html = args.json.with_name('analysis.html')
@@ -34,6 +47,9 @@ class AnalyzeVerb:
             print(f'metrics written to {args.json}', file=sys.stderr)
         if html is not None:
             print(f'report page written to {html}', file=sys.stderr)
+        if film is not None:
+            animation.animate_bag(args.bag, film)
+            print(f'animation written to {film}', file=sys.stderr)
         return 0
 
 
