@@ -11,6 +11,7 @@ from __future__ import annotations
 import math
 import os
 import random
+import socket
 import subprocess
 import sys
 import time
@@ -83,6 +84,8 @@ CLI_CASES = [
     ('remap-of-unknown-node', (*RUN, '--out', '{out}', '-r', 'nosuch:/a:=/b'),
      "unknown node 'nosuch'"),
     ('existing-output', (*RUN, '--out', '{tmp}'), "output '{tmp}' already exists"),
+    ('foxglove-port-busy', (*RUN, '--out', '{out}', '--foxglove', '{busy}'),
+     '--foxglove: cannot listen on 127.0.0.1 port {busy}: the port is busy'),
     ('unknown-message-type', ('topic', 'echo', '/x', 'nosuch_msgs/msg/Nope', '--once'),
      "unknown message type 'nosuch_msgs/msg/Nope'"),
     ('unknown-topic-without-type', ('topic', 'echo', '/nonexistent', '--once', '--spin-time',
@@ -125,14 +128,21 @@ def test_cli_bad_input_is_one_error_line(tmp_path: Path, arguments: tuple[str, .
             writer.write(writer.add_topic('/vehicle/odom', 'nav_msgs/msg/Odometry'), 0,
                          serialize(msgs.nav_msgs.Odometry()))
     before = sorted(str(p.relative_to(tmp_path)) for p in tmp_path.rglob('*'))
-    def fill(text: str) -> str:
-        return (text.replace('{tmp}', str(tmp_path)).replace('{out}', str(tmp_path / 'bag'))
-                .replace('{odom_bag}', str(tmp_path / 'odom_bag')))
+    with socket.socket() as busy:  # a port something else listens on
+        busy.bind(('127.0.0.1', 0))
+        busy.listen()
+        port = busy.getsockname()[1]
 
-    env = dict(os.environ, DSM_RUNTIME='builtin', ROS_DOMAIN_ID=str(random.randint(100, 200)))
-    result = subprocess.run([sys.executable, '-m', 'dsm_runtime.cli.main',
-                             *map(fill, arguments)],
-                            capture_output=True, text=True, timeout=120, env=env, cwd=REPO)
+        def fill(text: str) -> str:
+            return (text.replace('{tmp}', str(tmp_path)).replace('{out}', str(tmp_path / 'bag'))
+                    .replace('{odom_bag}', str(tmp_path / 'odom_bag'))
+                    .replace('{busy}', str(port)))
+
+        env = dict(os.environ, DSM_RUNTIME='builtin',
+                   ROS_DOMAIN_ID=str(random.randint(100, 200)))
+        result = subprocess.run([sys.executable, '-m', 'dsm_runtime.cli.main',
+                                 *map(fill, arguments)],
+                                capture_output=True, text=True, timeout=120, env=env, cwd=REPO)
     assert result.returncode != 0, result.stderr
     assert 'Traceback' not in result.stderr, result.stderr
     errors = [line for line in result.stderr.splitlines() if 'error' in line.lower()]

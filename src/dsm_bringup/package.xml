@@ -23,6 +23,8 @@
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-pil</exec_depend>
   <exec_depend>ffmpeg</exec_depend>
+  <!-- `dsm run --foxglove` needs the PyPI package foxglove-sdk (setup.py), which has no
+       rosdep key: pip install 'foxglove-sdk>=0.30,<0.31' -->
 
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-websockets</test_depend>

@@ -18,6 +18,7 @@ setup(
     install_requires=[
         'setuptools',
         'numpy>=1.26,<3', 'matplotlib>=3.6,<4', 'Pillow>=9.1,<14', 'PyYAML>=6.0,<7',
+        'foxglove-sdk>=0.30,<0.31',
         'dsm_runtime', 'dsm_sim', 'dsm_control',
     ],
     extras_require={'test': ['pytest>=8,<10', 'websockets>=13,<18']},

@@ -21,7 +21,7 @@ import threading
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 from unittest import mock
 
 import yaml
@@ -38,10 +38,14 @@ from dsm_bringup.graph import (
 )
 from dsm_runtime.cli.common import CliError
 
+if TYPE_CHECKING:
+    from dsm_bringup.foxglove_bridge import FoxgloveBridge, LiveView
+
 CONFIG_FILES = ('vehicle.yaml', 'riser.yaml', 'control.yaml', 'mission.yaml')
 VEHICLES = ('sim', 'external', 'hil')
 MIN_FREE_BYTES = 200 * 1024 * 1024
 EXIT_SIGNAL_BASE = 128  # a run stopped by SIGINT / SIGTERM ends with 128 + the signal number
+FOXGLOVE_PORT = 8765
 
 
 class MissionError(CliError):
@@ -85,6 +89,9 @@ def add_mission_arguments(parser: argparse.ArgumentParser) -> None:
                         metavar='NODE:FROM:=TO', help='remap a topic of one node')
     parser.add_argument('--no-analysis', action='store_true', help='skip the bag analysis')
     parser.add_argument('--quiet', action='store_true', help='no progress line')
+    parser.add_argument('--foxglove', nargs='?', type=int, const=FOXGLOVE_PORT, default=None,
+                        metavar='PORT', help='stream the run live to Foxglove over WebSocket '
+                        f'on 127.0.0.1 (default port {FOXGLOVE_PORT}; 0: any free port)')
 
 
 @dataclass
@@ -277,8 +284,10 @@ def _node_class(graph_node: GraphNode) -> type:
     return getattr(importlib.import_module(module), name)
 
 
-def run_inprocess(plan: MissionPlan, params: list[Path], progress: Progress) -> int:
-    """All nodes and the recorder on one executor in this process; the sim's exit status."""
+def run_inprocess(plan: MissionPlan, params: list[Path], progress: Progress,
+                  live: LiveView | None = None) -> int:
+    """All nodes and the recorder on one executor in this process (and the Foxglove bridge
+    to ``live``, a LiveView); the sim's exit status."""
     os.environ['DSM_TRANSPORT'] = 'inprocess'
     from dsm_runtime.bag import BagWriter
     from dsm_runtime.bag.recorder import Recorder
@@ -297,6 +306,8 @@ def run_inprocess(plan: MissionPlan, params: list[Path], progress: Progress) -> 
         nodes.append(Recorder(writer, RECORDED_TOPICS, node_name=RECORDER,
                               qos_overrides={t: latched_qos() for t in LATCHED_TOPICS},
                               parameter_overrides=[sim_time]))
+        if live is not None:
+            nodes.append(_foxglove_bridge(live, sim_time))
         monitor = rclpy.create_node('mission_monitor')
         _clock_subscription(monitor, progress)
         nodes.append(monitor)
@@ -312,6 +323,13 @@ def run_inprocess(plan: MissionPlan, params: list[Path], progress: Progress) -> 
         for node in nodes:
             node.destroy_node()
         rclpy.try_shutdown()
+
+
+def _foxglove_bridge(live: LiveView, sim_time: Any) -> FoxgloveBridge:
+    from dsm_bringup.foxglove_bridge import FoxgloveBridge
+
+    return FoxgloveBridge(live, RECORDED_TOPICS, latched=LATCHED_TOPICS,
+                          parameter_overrides=[sim_time])
 
 
 def _ros_cli(plan: MissionPlan, params: list[Path]) -> list[str]:
@@ -396,9 +414,9 @@ def recorder_spec(plan: MissionPlan, qos_file: Path) -> Any:
 
 
 def run_processes(plan: MissionPlan, params: list[Path], workdir: Path,
-                  progress: Progress) -> int:
-    """One process per node over DDS; the launcher's exit status (128 + the signal number
-    when a signal stopped it)."""
+                  progress: Progress, live: LiveView | None = None) -> int:
+    """One process per node over DDS (the Foxglove bridge to ``live`` in this one); the
+    launcher's exit status (128 + the signal number when a signal stopped it)."""
     from dsm_runtime.launch import Launcher, NodeSpec
     from dsm_runtime.ros import rclpy
 
@@ -418,6 +436,11 @@ def run_processes(plan: MissionPlan, params: list[Path], workdir: Path,
     _clock_subscription(monitor, progress)
     executor = rclpy.executors.SingleThreadedExecutor()
     executor.add_node(monitor)
+    bridge = None
+    if live is not None:
+        bridge = _foxglove_bridge(live, rclpy.parameter.Parameter(
+            'use_sim_time', value=plan.vehicle == 'sim'))
+        executor.add_node(bridge)
     spinner = threading.Thread(target=_spin_quietly, args=(executor, rclpy), daemon=True)
     spinner.start()
     launcher = Launcher(specs)
@@ -430,11 +453,25 @@ def run_processes(plan: MissionPlan, params: list[Path], workdir: Path,
         rclpy.try_shutdown()
         spinner.join(timeout=2.0)
         monitor.destroy_node()
+        if bridge is not None:
+            bridge.destroy_node()
 
 
 def _spin_quietly(executor: Any, rclpy: Any) -> None:
     with contextlib.suppress(rclpy.executors.ExternalShutdownException):
         executor.spin()
+
+
+def _live_view(port: int | None) -> LiveView | None:
+    """The Foxglove server of ``--foxglove PORT``, bound before anything starts (None
+    without the option)."""
+    if port is None:
+        return None
+    from dsm_bringup.foxglove_bridge import LiveView
+
+    live = LiveView(port)
+    print(f'foxglove: live view on {live.url}', file=sys.stderr, flush=True)
+    return live
 
 
 def run_mission(args: argparse.Namespace) -> int:
@@ -451,6 +488,7 @@ def run_mission(args: argparse.Namespace) -> int:
         'dsm.parameters': _parameters_text(plan.config_files),
         'dsm.overrides': yaml.safe_dump(plan.overrides, sort_keys=False),
     })
+    live = _live_view(args.foxglove)
     print(f'mission: {plan.duration:.0f} s, {plan.custom_data["dsm.run.mode"]}, '
           f'{transport}, bag {plan.out}', file=sys.stderr)
     progress = Progress(plan.duration, args.quiet)
@@ -458,12 +496,14 @@ def run_mission(args: argparse.Namespace) -> int:
         params = [*plan.config_files, _overrides_file(plan, Path(tmp))]
         try:
             if plan.inprocess:
-                status = run_inprocess(plan, params, progress)
+                status = run_inprocess(plan, params, progress, live)
             else:
                 check_overrides(plan, params)
-                status = run_processes(plan, params, Path(tmp), progress)
+                status = run_processes(plan, params, Path(tmp), progress, live)
         finally:
             progress.close()
+            if live is not None:
+                live.close()
     wall = time.monotonic() - progress.start
     if not (plan.out / 'metadata.yaml').is_file():
         print(f'dsm run: no bag was written to {plan.out}', file=sys.stderr)
