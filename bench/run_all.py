@@ -5,8 +5,8 @@ through; each ends with a JSON line of its figures), then two figures of the who
 
 - the real-time factor of the mission, ``dsm run --duration D --no-analysis --quiet``, in
   process and over DDS (wall time and RTF read from the bag's ``dsm.run.*`` metadata);
-- the analysis time of that mission's bag (``dsm_bringup.analysis.analyze_bag`` with the
-  JSON and Figs. 15-18), timed here.
+- the analysis of that mission's bag (``bench_analysis.py``): ``dsm analyze`` with the JSON,
+  Figs. 15-18 and the HTML page, as a command and in process, and its animation (MP4).
 
 Each figure is the median and the spread (min..max) over repeats.
 
@@ -26,7 +26,6 @@ import statistics
 import subprocess
 import sys
 import tempfile
-import time
 from pathlib import Path
 from typing import Any
 
@@ -102,7 +101,8 @@ def run_mission(out: Path, duration: float, inprocess: bool) -> dict[str, float]
 
 def mission_figures(duration: float, repeats: int, analysis_repeats: int,
                     directory: Path) -> dict[str, Any]:
-    """RTF in process and over DDS, then the analysis time of the first in-process bag."""
+    """RTF in process and over DDS, then the analysis and the animation of the first
+    in-process bag."""
     figures: dict[str, Any] = {}
     first_bag: Path | None = None
     print(f'\n== mission: dsm run --duration {duration:g}, {repeats} repeats per transport',
@@ -121,18 +121,10 @@ def mission_figures(duration: float, repeats: int, analysis_repeats: int,
               f' ({min(rtf):.1f}..{max(rtf):.1f}), wall median {statistics.median(wall):.1f} s '
               f'({min(wall):.1f}..{max(wall):.1f})', flush=True)
     assert first_bag is not None
-    from dsm_bringup.analysis import analyze_bag
+    from bench_analysis import analysis_figures, animation_figures
 
-    times = []
-    for k in range(analysis_repeats):
-        start = time.perf_counter()
-        analyze_bag(first_bag, directory / f'analysis_{k}.json', directory / f'plots_{k}')
-        times.append(time.perf_counter() - start)
-    figures['analysis_with_plots'] = figure(times, 's')
-    size = sum(f.stat().st_size for f in first_bag.iterdir()) / 2**20
-    print(f'  analysis of a {duration:g} s bag ({size:.1f} MiB) with JSON and Figs. 15-18: '
-          f'median {statistics.median(times):.2f} s ({min(times):.2f}..{max(times):.2f}, '
-          f'{analysis_repeats} repeats)', flush=True)
+    figures.update(analysis_figures(first_bag, analysis_repeats, directory))
+    figures.update(animation_figures(first_bag, 1, directory))
     return figures
 
 
