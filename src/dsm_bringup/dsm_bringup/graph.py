@@ -43,12 +43,28 @@ RECORDED_TOPICS = (
 )
 LATCHED_TOPICS = ('/mission/path',)
 RECORDER = 'recorder'
+TOPIC_TYPES = {  # the type of each recorded topic (what the live view advertises up front)
+    '/clock': 'rosgraph_msgs/msg/Clock', '/tf': 'tf2_msgs/msg/TFMessage',
+    '/vehicle/odom': 'nav_msgs/msg/Odometry',
+    '/vehicle/track_slip': 'dsm_interfaces/msg/TrackSlip',
+    '/vehicle/tracking_error': 'dsm_interfaces/msg/TrackingError',
+    '/vehicle/speed_setpoint': 'dsm_interfaces/msg/SpeedSetpoint',
+    '/vehicle/track_cmd': 'dsm_interfaces/msg/TrackCommand',
+    '/riser/state': 'dsm_interfaces/msg/RiserState',
+    '/riser/vehicle_wrench': 'geometry_msgs/msg/WrenchStamped',
+    '/riser/markers': 'visualization_msgs/msg/MarkerArray',
+    '/buffer/pose': 'geometry_msgs/msg/PoseStamped', '/vessel/odom': 'nav_msgs/msg/Odometry',
+    '/vessel/setpoint': 'geometry_msgs/msg/PoseStamped', '/mission/path': 'nav_msgs/msg/Path',
+    '/sim/events': 'dsm_interfaces/msg/SimEvent',
+}
 
 
-def recorder_only_topics(nodes: tuple[GraphNode, ...], recorded: tuple[str, ...]) -> list[str]:
-    """'topic=1' for each recorded topic no node subscribes: once all of them have a
+def recorder_only_topics(nodes: tuple[GraphNode, ...], recorded: tuple[str, ...],
+                         readers: int = 1) -> list[str]:
+    """'topic=N' for each recorded topic no node subscribes: once all of them have a
     subscriber, the recorder has subscribed (it takes every wanted topic it sees in one pass,
-    and the simulator's topics are the last to appear), so the simulator may start."""
+    and the simulator's topics are the last to appear), so the simulator may start.
+    ``readers`` is 2 when the live view's bridge subscribes to them as well."""
     consumed = {topic for node in nodes for topic in node.subscribes}
-    return [f'{topic}=1' for topic in recorded
+    return [f'{topic}={readers}' for topic in recorded
             if topic not in consumed and topic not in LATCHED_TOPICS]

@@ -33,6 +33,7 @@ from dsm_bringup.graph import (
     RECORDER,
     RISER_SIM,
     SIM,
+    TOPIC_TYPES,
     GraphNode,
     recorder_only_topics,
 )
@@ -194,7 +195,8 @@ def plan_mission(args: argparse.Namespace) -> MissionPlan:
         sim = overrides['sim']
         sim['mode'] = 'realtime' if realtime else 'lockstep'
         sim['lockstep.wait_for_nodes'] = [n.name for n in CONTROLLERS] + [RECORDER]
-        sim['lockstep.wait_subscribers'] = recorder_only_topics(nodes, RECORDED_TOPICS)
+        sim['lockstep.wait_subscribers'] = recorder_only_topics(
+            nodes, RECORDED_TOPICS, 1 if args.foxglove is None else 2)
     return MissionPlan(files, overrides, out, args.inprocess, realtime, duration, nodes,
                        args.vehicle, remaps, frozenset(assigned))
 
@@ -328,8 +330,7 @@ def run_inprocess(plan: MissionPlan, params: list[Path], progress: Progress,
 def _foxglove_bridge(live: LiveView, sim_time: Any) -> FoxgloveBridge:
     from dsm_bringup.foxglove_bridge import FoxgloveBridge
 
-    return FoxgloveBridge(live, RECORDED_TOPICS, latched=LATCHED_TOPICS,
-                          parameter_overrides=[sim_time])
+    return FoxgloveBridge(live, parameter_overrides=[sim_time])
 
 
 def _ros_cli(plan: MissionPlan, params: list[Path]) -> list[str]:
@@ -469,7 +470,7 @@ def _live_view(port: int | None) -> LiveView | None:
         return None
     from dsm_bringup.foxglove_bridge import LiveView
 
-    live = LiveView(port)
+    live = LiveView(port, {t: TOPIC_TYPES[t] for t in RECORDED_TOPICS}, LATCHED_TOPICS)
     print(f'foxglove: live view on {live.url}', file=sys.stderr, flush=True)
     return live
 

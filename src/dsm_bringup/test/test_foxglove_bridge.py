@@ -23,6 +23,9 @@ from typing import Any
 import pytest
 
 from dsm_bringup.foxglove_bridge import FoxgloveBridge, LiveView
+from dsm_bringup.graph import RECORDED_TOPICS, TOPIC_TYPES
+from dsm_runtime import messages
+from dsm_runtime.bag import BagReader
 from dsm_runtime.cli.common import CliError
 from dsm_runtime.messages import deserialize
 from dsm_runtime.node_support import latched_qos
@@ -116,9 +119,9 @@ def test_a_client_subscribes_and_decodes_odometry_and_the_latched_path(
     path.poses = [msgs.geometry_msgs.PoseStamped() for _ in range(3)]
     path.poses[2].pose.position.x = 7.5
     path_pub.publish(path)  # before any client: only the latch can deliver it
-    live = LiveView(0)
-    bridge = FoxgloveBridge(live, ['/vehicle/odom', '/mission/path'], latched=['/mission/path'],
-                            context=context, discovery_period=0.1)
+    live = LiveView(0, {'/vehicle/odom': 'nav_msgs/msg/Odometry',
+                        '/mission/path': 'nav_msgs/msg/Path'}, latched=['/mission/path'])
+    bridge = FoxgloveBridge(live, context=context)
     executor.add_node(talker)
     executor.add_node(bridge)
     try:
@@ -145,13 +148,19 @@ def test_a_client_subscribes_and_decodes_odometry_and_the_latched_path(
         talker.destroy_node()
 
 
+def test_every_recorded_topic_has_its_type() -> None:
+    assert list(TOPIC_TYPES) == list(RECORDED_TOPICS)
+    for type_name in TOPIC_TYPES.values():
+        messages.get_message(type_name)
+
+
 def test_a_busy_port_is_one_error_naming_it() -> None:
     with socket.socket() as busy:
         busy.bind(('127.0.0.1', 0))
         busy.listen()
         port = busy.getsockname()[1]
         with pytest.raises(CliError) as err:
-            LiveView(port)
+            LiveView(port, {})
     assert str(err.value) == f'--foxglove: cannot listen on 127.0.0.1 port {port}: the port is busy'
 
 
@@ -173,6 +182,8 @@ def test_dsm_run_streams_the_mission_live(tmp_path: Path) -> None:
                 break
         assert url is not None, 'no live view line'
         with FoxgloveClient(url) as client:
+            client.subscribe(RECORDED_TOPICS[-1])  # the last channel made
+            assert set(client.channels) == set(RECORDED_TOPICS)  # all there before any data
             client.subscribe('/vehicle/odom')
             _, odom = client.message('/vehicle/odom')
             assert odom.child_frame_id == 'base_link'
@@ -182,6 +193,8 @@ def test_dsm_run_streams_the_mission_live(tmp_path: Path) -> None:
             assert any(m.ns == 'riser' for m in markers.markers)
         rest = run.stderr.read()
         assert run.wait(timeout=DEADLINE_S) == 0, rest[-2000:]
+        counts = {t.name: t.count for t in BagReader(tmp_path / 'bag').topics}
+        assert [t for t in RECORDED_TOPICS if not counts.get(t)] == []
     finally:
         if run.poll() is None:
             run.kill()
