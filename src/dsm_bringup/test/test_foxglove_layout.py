@@ -10,20 +10,11 @@ from typing import Any
 
 import pytest
 
-from dsm_bringup.graph import RECORDED_TOPICS
+from dsm_bringup.graph import RECORDED_TOPICS, TOPIC_TYPES
 from dsm_runtime import messages
 
 LAYOUT = Path(__file__).resolve().parents[3] / 'config' / 'foxglove' / 'mission.json'
 PANEL_TYPES = {'3D', 'Plot', 'StateTransitions', 'RawMessages'}
-TOPIC_TYPES = {  # the README's topic table
-    '/vehicle/tracking_error': 'dsm_interfaces/msg/TrackingError',
-    '/vehicle/track_slip': 'dsm_interfaces/msg/TrackSlip',
-    '/riser/vehicle_wrench': 'geometry_msgs/msg/WrenchStamped',
-    '/riser/markers': 'visualization_msgs/msg/MarkerArray',
-    '/mission/path': 'nav_msgs/msg/Path',
-    '/sim/events': 'dsm_interfaces/msg/SimEvent',
-    '/tf': 'tf2_msgs/msg/TFMessage',
-}
 
 
 @pytest.fixture(scope='module')
