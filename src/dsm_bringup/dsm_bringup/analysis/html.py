@@ -138,7 +138,7 @@ def _run_section(metrics: dict[str, Any], custom: dict[str, str],
     config_rows = [f'<tr><td>{html.escape(k)}</td><td class="num">{html.escape(v)}</td>'
                    f'<td class="num">{html.escape(d)}</td><td>{html.escape(w)}</td></tr>'
                    for k, v, d, w in config]
-    return ('<h2>Run</h2>\n' + _table(('', ''), rows)
+    return ('<h2>Run</h2>\n' + _table(('run', 'value'), rows)
             + '\n<h2>Configuration: parameters that differ from the defaults</h2>\n'
             + (_table(('parameter', 'this run', 'default', 'set by'), config_rows)
                if config_rows else '<p class="note">none: the shipped config/ as it is.</p>'))
