@@ -8,6 +8,7 @@
   <license>Apache-2.0</license>
 
   <exec_depend>rclpy</exec_depend>
+  <exec_depend>ament_index_python</exec_depend>
   <exec_depend>launch</exec_depend>
   <exec_depend>launch_ros</exec_depend>
   <exec_depend>rosbag2</exec_depend>
@@ -20,11 +21,11 @@
   <exec_depend>dsm_sim</exec_depend>
   <exec_depend>dsm_control</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-pil</exec_depend>
   <exec_depend>ffmpeg</exec_depend>
-  <!-- `dsm run --foxglove` needs the PyPI package foxglove-sdk (setup.py), which has no
-       rosdep key: pip install 'foxglove-sdk>=0.30,<0.31' -->
+  <exec_depend>python3-foxglove-sdk-pip</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-websockets</test_depend>

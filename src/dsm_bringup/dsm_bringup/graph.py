@@ -59,6 +59,15 @@ TOPIC_TYPES = {  # the type of each recorded topic (what the live view advertise
 }
 
 
+def lockstep_start(readers: int = 1) -> dict[str, list[str]]:
+    """The simulator's lockstep start condition in a mission: every controller by name (a
+    node run in place of one left out carries its name) and the recorder are up, and the
+    recorder has subscribed (``readers``: 2 when the live view's bridge reads too)."""
+    return {'lockstep.wait_for_nodes': [n.name for n in CONTROLLERS] + [RECORDER],
+            'lockstep.wait_subscribers': recorder_only_topics((SIM, *CONTROLLERS),
+                                                              RECORDED_TOPICS, readers)}
+
+
 def recorder_only_topics(nodes: tuple[GraphNode, ...], recorded: tuple[str, ...],
                          readers: int = 1) -> list[str]:
     """'topic=N' for each recorded topic no node subscribes: once all of them have a

@@ -132,7 +132,7 @@ def _run_section(metrics: dict[str, Any], custom: dict[str, str],
     facts = [('simulated', f"{metrics.get('duration_s', 0.0):.1f} s")]
     facts += [(key, _number(value)) for key, value in run.items()]
     facts += [(key.removeprefix('dsm.run.'), html.escape(value)) for key, value in custom.items()
-              if key.startswith('dsm.run.') and key.removeprefix('dsm.run.') not in run]
+              if key.startswith('dsm.run.') and value and key.removeprefix('dsm.run.') not in run]
     rows = [f'<tr><td>{html.escape(k)}</td><td>{v}</td></tr>' for k, v in facts]
     config = configuration_rows(custom, defaults)
     config_rows = [f'<tr><td>{html.escape(k)}</td><td class="num">{html.escape(v)}</td>'
