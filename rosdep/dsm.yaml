@@ -15,6 +15,13 @@ python3-mcap-pip:
   ubuntu:
     pip:
       packages: [mcap]
+python3-foxglove-sdk-pip:
+  debian:
+    pip:
+      packages: [foxglove-sdk]
+  ubuntu:
+    pip:
+      packages: [foxglove-sdk]
 python3-cyclonedds-pip:
   debian:
     pip:

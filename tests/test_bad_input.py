@@ -11,6 +11,7 @@ from __future__ import annotations
 import math
 import os
 import random
+import socket
 import subprocess
 import sys
 import time
@@ -18,6 +19,8 @@ from pathlib import Path
 
 import pytest
 
+from dsm_runtime.bag import BagWriter
+from dsm_runtime.messages import serialize
 from dsm_runtime.rclpy_compat import Context, SingleThreadedExecutor
 from dsm_runtime.rclpy_compat.node import Node
 from dsm_runtime.rclpy_compat.parameter import Parameter
@@ -81,6 +84,8 @@ CLI_CASES = [
     ('remap-of-unknown-node', (*RUN, '--out', '{out}', '-r', 'nosuch:/a:=/b'),
      "unknown node 'nosuch'"),
     ('existing-output', (*RUN, '--out', '{tmp}'), "output '{tmp}' already exists"),
+    ('foxglove-port-busy', (*RUN, '--out', '{out}', '--foxglove', '{busy}'),
+     '--foxglove: cannot listen on 127.0.0.1 port {busy}: the port is busy'),
     ('unknown-message-type', ('topic', 'echo', '/x', 'nosuch_msgs/msg/Nope', '--once'),
      "unknown message type 'nosuch_msgs/msg/Nope'"),
     ('unknown-topic-without-type', ('topic', 'echo', '/nonexistent', '--once', '--spin-time',
@@ -97,6 +102,10 @@ CLI_CASES = [
      'malformed YAML for std_msgs/msg/String values'),
     ('missing-bag-info', ('bag', 'info', '{tmp}/nobag'), "bag '{tmp}/nobag' does not exist"),
     ('missing-bag-analyze', ('analyze', '{tmp}/nobag'), "bag '{tmp}/nobag' does not exist"),
+    ('animation-without-riser-state', ('analyze', '{odom_bag}', '--animate', '{tmp}/film.mp4'),
+     "bag '{odom_bag}' has no /riser/state messages: nothing to animate"),
+    ('animation-unknown-file-type', ('analyze', '{odom_bag}', '--animate', '{tmp}/film.avi'),
+     "animation '{tmp}/film.avi': unknown file type '.avi' (use .mp4 or .gif)"),
     ('directory-not-a-bag', ('bag', 'info', '{tmp}'), "'{tmp}' is not a rosbag2 bag"),
     ('missing-launch-file', ('launch', '{tmp}/missing.launch.yaml'),
      "launch file '{tmp}/missing.launch.yaml' does not exist"),
@@ -114,21 +123,34 @@ def test_cli_bad_input_is_one_error_line(tmp_path: Path, arguments: tuple[str, .
                                          needle: str) -> None:
     (tmp_path / 'malformed.yaml').write_text('sim:\n  ros__parameters: [unclosed\n')
     (tmp_path / 'section.yaml').write_text('sim:\n  ros__parameters: 5\n')
-    before = sorted(p.name for p in tmp_path.iterdir())
-    def fill(text: str) -> str:
-        return text.replace('{tmp}', str(tmp_path)).replace('{out}', str(tmp_path / 'bag'))
+    if any('{odom_bag}' in a for a in arguments):  # a bag of odometry alone
+        with BagWriter(tmp_path / 'odom_bag') as writer:
+            writer.write(writer.add_topic('/vehicle/odom', 'nav_msgs/msg/Odometry'), 0,
+                         serialize(msgs.nav_msgs.Odometry()))
+    before = sorted(str(p.relative_to(tmp_path)) for p in tmp_path.rglob('*'))
+    with socket.socket() as busy:  # a port something else listens on
+        busy.bind(('127.0.0.1', 0))
+        busy.listen()
+        port = busy.getsockname()[1]
 
-    env = dict(os.environ, DSM_RUNTIME='builtin', ROS_DOMAIN_ID=str(random.randint(100, 200)))
-    result = subprocess.run([sys.executable, '-m', 'dsm_runtime.cli.main',
-                             *map(fill, arguments)],
-                            capture_output=True, text=True, timeout=120, env=env, cwd=REPO)
+        def fill(text: str) -> str:
+            return (text.replace('{tmp}', str(tmp_path)).replace('{out}', str(tmp_path / 'bag'))
+                    .replace('{odom_bag}', str(tmp_path / 'odom_bag'))
+                    .replace('{busy}', str(port)))
+
+        env = dict(os.environ, DSM_RUNTIME='builtin',
+                   ROS_DOMAIN_ID=str(random.randint(100, 200)))
+        result = subprocess.run([sys.executable, '-m', 'dsm_runtime.cli.main',
+                                 *map(fill, arguments)],
+                                capture_output=True, text=True, timeout=120, env=env, cwd=REPO)
     assert result.returncode != 0, result.stderr
     assert 'Traceback' not in result.stderr, result.stderr
     errors = [line for line in result.stderr.splitlines() if 'error' in line.lower()]
     assert len(errors) == 1 and errors[0].startswith('dsm: error: '), result.stderr
     assert errors[0] == result.stderr.strip().splitlines()[-1], result.stderr
     assert fill(needle) in errors[0], result.stderr
-    assert sorted(p.name for p in tmp_path.iterdir()) == before, 'something was written'
+    assert sorted(str(p.relative_to(tmp_path)) for p in tmp_path.rglob('*')) == before, (
+        'something was written')
 
 
 def test_node_run_on_its_own_refuses_an_undeclared_parameter() -> None:

@@ -31,6 +31,8 @@ MODULES = {
     'rosbags': ('rosbags', 'python3-rosbags-pip'),  # rosdep/dsm.yaml
     'mcap': ('mcap', 'python3-mcap-pip'),
     'cyclonedds': ('cyclonedds', 'python3-cyclonedds-pip'),
+    'PIL': ('Pillow', 'python3-pil'),
+    'foxglove': ('foxglove-sdk', 'python3-foxglove-sdk-pip'),  # rosdep/dsm.yaml
     'rclpy': (None, 'rclpy'),
     'launch': (None, 'launch'),
     'launch_ros': (None, 'launch_ros'),
