@@ -26,20 +26,30 @@ def domain_env() -> dict[str, str]:
     return env
 
 
-def run_with_reference_driver(env: dict[str, str], *args: str) -> subprocess.CompletedProcess:
-    driver = subprocess.Popen(
+def start_reference_driver(env: dict[str, str]) -> subprocess.Popen:
+    return subprocess.Popen(
         [sys.executable, '-m', 'dsm_runtime.cli.main', 'exec', 'dsm_sim', 'reference_driver'],
         env=env, cwd=REPO, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+
+
+def interrupt(process: subprocess.Popen) -> None:
+    """SIGINT, then SIGKILL if the process is still there after 10 s."""
+    if process.poll() is None:
+        process.send_signal(signal.SIGINT)
+        try:
+            process.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            process.kill()
+            process.wait()
+
+
+def run_with_reference_driver(env: dict[str, str], *args: str) -> subprocess.CompletedProcess:
+    driver = start_reference_driver(env)
     try:
         return subprocess.run([sys.executable, '-m', 'dsm_runtime.cli.main', 'run', *args],
                               capture_output=True, text=True, timeout=240, env=env, cwd=REPO)
     finally:
-        driver.send_signal(signal.SIGINT)
-        try:
-            driver.wait(timeout=10)
-        except subprocess.TimeoutExpired:
-            driver.kill()
-            driver.wait()
+        interrupt(driver)
 
 
 def messages(bag: Path, topic: str) -> list:
@@ -52,9 +62,7 @@ def test_external_vehicle_closes_the_loop(tmp_path: Path, domain_env: dict[str, 
                                           command_probe) -> None:
     out = tmp_path / 'external'
     probe = command_probe(domain_env)
-    driver = subprocess.Popen(
-        [sys.executable, '-m', 'dsm_runtime.cli.main', 'exec', 'dsm_sim', 'reference_driver'],
-        env=domain_env, cwd=REPO, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    driver = start_reference_driver(domain_env)
     with (tmp_path / 'run.log').open('w') as log:
         run = subprocess.Popen([sys.executable, '-m', 'dsm_runtime.cli.main', 'run', '--vehicle',
                                 'external', '--duration', '600', '--out', str(out), '--quiet'],
@@ -65,14 +73,8 @@ def test_external_vehicle_closes_the_loop(tmp_path: Path, domain_env: dict[str, 
         run.send_signal(signal.SIGINT)
         status = run.wait(timeout=120)
     finally:
-        for process in (run, driver):
-            if process.poll() is None:
-                process.send_signal(signal.SIGINT)
-                try:
-                    process.wait(timeout=10)
-                except subprocess.TimeoutExpired:
-                    process.kill()
-                    process.wait()
+        interrupt(run)
+        interrupt(driver)
     assert status == 128 + signal.SIGINT, (tmp_path / 'run.log').read_text()[-3000:]
     odom = messages(out, '/vehicle/odom')
     commands = messages(out, '/vehicle/track_cmd')
