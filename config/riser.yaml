@@ -87,6 +87,8 @@ sim:
         friction_factor: 0.02         # PARAMETERS.md (eq. 10, typical lifting practice)
         density: 1150.0               # kg/m^3, PARAMETERS.md
         velocity: 4.0                 # m/s, PARAMETERS.md
+        friction_reaction: pump       # pump | none: the pump takes the reaction of the wall
+                                      #   friction (none: the paper's way), riser.md
       tow_joint:
         stiffness: 1.0e+6             # N/m, the hose end's ball joint at the vehicle's tow
                                       #   point: 1 cm under 10 kN (riser.md, tow joint)
@@ -96,7 +98,7 @@ sim:
         jacobian_interval: 100        # steps between iteration-matrix refreshes, riser.md
         jacobian_rotation: 0.01       # rad a body may turn before its connectors' blocks
                                       #   are recomputed (riser.md)
-        static_tolerance: 10.0        # N / N m, largest static residual, riser.md
+        static_tolerance: 0.1         # N / N m, largest static residual, riser.md
         static_max_iterations: 400    # Newton iterations of the static solution
     vessel:
       natural_frequency: 0.05         # rad/s, riser.md (DP response)

@@ -39,7 +39,8 @@ def test_static_shape_is_a_saddle_above_the_seabed(static_system):
 
 def test_static_loads_balance_the_external_loads(static_system):
     """Riser on vessel + riser on vehicle = the sum of all external loads on the riser (wet
-    weight, current drag of eq. 9, slurry friction of eq. 10): the connectors are internal."""
+    weight, current drag of eq. 9; the slurry friction of eq. 10 has its reaction at the
+    pump, no net force): the connectors are internal."""
     s = static_system
     out = s.outputs()
     b = s.model.bodies
@@ -48,13 +49,48 @@ def test_static_loads_balance_the_external_loads(static_system):
     current = CurrentProfile(depth=1000.0).velocity(st.position[:, 2])
     external = morison_drag(current, axis, b.drag_normal, b.drag_axial)
     external[:, 2] -= b.wet_weight
-    external -= b.axial_load[:, None] * axis
     total = external.sum(axis=0)
     # each body's force residual is below TOL: their sum bounds the imbalance
     assert np.allclose(out.top_force + out.vehicle_force, total, rtol=0, atol=b.count * TOL)
     assert abs(total[2]) > 6e5
     assert out.tension[0] == pytest.approx(out.top_tension, rel=1e-3)
     assert np.all(out.tension[s.rigid_slice] > 0.0)
+
+
+def _still_water(reaction: str) -> RiserParams:
+    return RiserParams.from_dict({
+        "ocean": {"current_base": 0.0, "current_amplitude": 0.0},
+        "slurry": {"friction_reaction": reaction},
+        "integrator": {"static_tolerance": TOL},
+    })
+
+
+def test_the_pump_takes_the_reaction_of_the_slurry_friction():
+    """In still water the statics hold the weights alone: with the pump's reaction the
+    riser on vessel + riser on vehicle is the sum of the wet weights (modules' net buoyancy
+    included), no net friction; without it (the paper's way) the eq.-(10) friction of every
+    pipe element lifts the riser, and the top carries less by its vertical sum."""
+    pumped, paper = RiserSystem(_still_water("pump")), RiserSystem(_still_water("none"))
+    for system in (pumped, paper):
+        system.solve_static(VESSEL, TOW)
+    b = pumped.model.bodies
+    assert pumped.model.friction_reaction == pumped.pump_index
+    weight = np.array([0.0, 0.0, -float(np.sum(b.wet_weight))])
+    out = pumped.outputs()
+    assert np.allclose(out.top_force + out.vehicle_force, weight, rtol=0, atol=b.count * TOL)
+    ref = paper.outputs()
+    axis = paper.state.rotation[:, :, 0]
+    friction = -(paper.model.bodies.axial_load[:, None] * axis).sum(axis=0)
+    assert friction[2] > 2.5e4  # 900 m x 29.9 N/m + 300 m x 23.2 N/m, nearly all upward
+    assert np.allclose(ref.top_force + ref.vehicle_force, weight + friction, rtol=0,
+                       atol=b.count * TOL)
+    # the riser hangs nearly straight from the vessel: the top loses the friction's lift
+    assert out.top_tension - ref.top_tension == pytest.approx(friction[2], rel=0.01)
+
+
+def test_a_friction_reaction_other_than_pump_or_none_is_refused():
+    with pytest.raises(ParameterError, match=r"riser\.slurry\.friction_reaction"):
+        RiserParams.from_dict({"slurry": {"friction_reaction": "vessel"}})
 
 
 def test_outputs_have_the_documented_shapes(static_system):

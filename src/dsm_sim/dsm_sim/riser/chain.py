@@ -30,7 +30,8 @@ class BodyTable:
     """Per-body properties (arrays of length n, principal values in the body frame, x axial).
 
     wet_weight: weight minus buoyancy (N, > 0 sinks); drag_normal / drag_axial: (1/2) rho C_d A
-    of eq. (9) (N s^2/m^2); axial_load: a constant force along -x (N, eq. (10) friction).
+    of eq. (9) (N s^2/m^2); axial_load: a constant force along -x (N, eq. (10) friction; its
+    reaction, if any, is the ChainModel's ``friction_reaction``).
     """
 
     mass: np.ndarray
@@ -155,7 +156,12 @@ class ChainModel:
         top: EndJoint | None = None,
         bottom: EndJoint | None = None,
         seabed: SeabedContact | None = None,
+        *,
+        friction_reaction: int | None = None,
     ) -> None:
+        """``friction_reaction``: the body (the lift pump) that takes the reaction of the
+        axial (eq.-10 slurry friction) loads of all bodies, so that they have no net force
+        on the chain; None: no reaction."""
         if connectors.count != bodies.count - 1:
             raise ParameterError(
                 f"chain needs {bodies.count - 1} connectors for {bodies.count} bodies, "
@@ -167,6 +173,7 @@ class ChainModel:
         self.top = top
         self.bottom = bottom
         self.seabed = seabed
+        self.friction_reaction = friction_reaction
         self._inertia_total = bodies.inertia + bodies.added_inertia
         self._has_waves = sea.wave is not None and sea.wave.height > 0.0
         self._fd_rot = {
@@ -212,7 +219,10 @@ class ChainModel:
         gen[:, 2] -= b.wet_weight
         if self.seabed is not None:
             gen[:, 2] += self.seabed.force(r[:, 2], v[:, 2])[0]
-        gen[:, :3] -= b.axial_load[:, None] * axis
+        friction = b.axial_load[:, None] * axis
+        gen[:, :3] -= friction
+        if self.friction_reaction is not None:
+            gen[self.friction_reaction, :3] += friction.sum(axis=0)
         if water_a is not None and self._has_waves:
             gen[:, :3] += matvec(rot, b.added_mass * tmatvec(rot, water_a))
         top_force = np.zeros(3)
@@ -294,7 +304,8 @@ class ChainModel:
             touching = self.seabed.penetration(r[:, 2]) > 0.0
             kd[:, 2, 2] -= self.seabed.stiffness * touching
             dd[:, 2, 2] -= self.seabed.damping * touching
-        # the axial (slurry) load -a R e_x turns with the body: dF/dtheta = a R [e_x]_x
+        # the axial (slurry) load -a R e_x turns with the body: dF/dtheta = a R [e_x]_x (its
+        # reaction's change, on the pump from every body, is left to the explicit part)
         kd[:, :3, 3:] += self.bodies.axial_load[:, None, None] * np.matmul(
             state.rotation, skew(np.array([1.0, 0.0, 0.0])))
         # torques are body-frame: turning the body turns the frame they are expressed in

@@ -239,18 +239,29 @@ class TowJointParams:
         non_negative(f"{prefix}.damping", self.damping)
 
 
+FRICTION_REACTIONS = ("pump", "none")
+
+
 @dataclass(frozen=True)
 class SlurryParams:
-    """Internal mixture flow of eq. (10): Darcy friction factor, density (kg/m^3), speed (m/s)."""
+    """Internal mixture flow of eq. (10): Darcy friction factor, density (kg/m^3), speed (m/s),
+    and where the reaction of the wall friction goes: ``pump`` (the lift pump, which drives
+    the flow, takes the vector sum of the friction on every pipe element, so the pipe feels
+    no net friction) or ``none`` (the paper's way: the friction lifts the pipe unopposed)."""
 
     friction_factor: float = 0.02
     density: float = 1150.0
     velocity: float = 4.0
+    friction_reaction: str = "pump"
 
     def validate(self, prefix: str) -> None:
         non_negative(f"{prefix}.friction_factor", self.friction_factor)
         positive(f"{prefix}.density", self.density)
         non_negative(f"{prefix}.velocity", self.velocity)
+        if self.friction_reaction not in FRICTION_REACTIONS:
+            raise ParameterError(
+                f"parameter '{prefix}.friction_reaction' must be one of "
+                f"{', '.join(FRICTION_REACTIONS)}, got {self.friction_reaction!r}")
 
 
 @dataclass(frozen=True)
@@ -262,7 +273,7 @@ class IntegratorParams:
     theta: float = 0.6
     jacobian_interval: int = 100
     jacobian_rotation: float = 0.01
-    static_tolerance: float = 10.0
+    static_tolerance: float = 0.1
     static_max_iterations: int = 400
 
     def validate(self, prefix: str) -> None:

@@ -122,7 +122,9 @@ class RiserSystem:
             AiryWave(o.wave_height, o.wave_period, o.wave_direction_deg, o.water_depth,
                      o.gravity) if o.wave_height > 0.0 else None,
         )
-        self.model = ChainModel(bodies, connectors, sea, top, bottom, self._seabed())
+        reaction = self.pump_index if p.slurry.friction_reaction == "pump" else None
+        self.model = ChainModel(bodies, connectors, sea, top, bottom, self._seabed(),
+                                friction_reaction=reaction)
         self.integrator = ThetaIntegrator(self.model, p.integrator.theta,
                                           p.integrator.jacobian_interval,
                                           p.integrator.jacobian_rotation)
