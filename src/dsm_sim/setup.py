@@ -16,6 +16,7 @@ setup(
         'setuptools',
         'numpy>=1.26,<3',
         'scipy>=1.11,<2',
+        'numba>=0.56,<0.70',
         'dsm_runtime',
     ],
     extras_require={'test': ['pytest>=8,<10', 'PyYAML>=6,<7']},

@@ -17,7 +17,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from dsm_sim import kernels
+from dsm_sim.riser.chain_kernel import BALL, CLAMP, NO_JOINT, chain_forces_kernel
 from dsm_sim.riser.connector import ConnectorTable, ConnectorWrench, connector_wrench
+from dsm_sim.riser.connector_kernel import connector_jacobian_kernel
 from dsm_sim.riser.loads import SeabedContact, SeaState, morison_drag
 from dsm_sim.riser.rotation import cross, exp_so3, log_so3, matvec, skew, tmatvec
 from dsm_sim.validation import ParameterError
@@ -158,10 +161,12 @@ class ChainModel:
         seabed: SeabedContact | None = None,
         *,
         friction_reaction: int | None = None,
+        compiled: bool | None = None,
     ) -> None:
         """``friction_reaction``: the body (the lift pump) that takes the reaction of the
         axial (eq.-10 slurry friction) loads of all bodies, so that they have no net force
-        on the chain; None: no reaction."""
+        on the chain; None: no reaction. ``compiled``: the compiled kernels or (False) the
+        numpy reference; None: as ``dsm_sim.kernels`` selects."""
         if connectors.count != bodies.count - 1:
             raise ParameterError(
                 f"chain needs {bodies.count - 1} connectors for {bodies.count} bodies, "
@@ -174,12 +179,18 @@ class ChainModel:
         self.bottom = bottom
         self.seabed = seabed
         self.friction_reaction = friction_reaction
+        self.compiled = kernels.compiled() if compiled is None else compiled
         self._inertia_total = bodies.inertia + bodies.added_inertia
         self._has_waves = sea.wave is not None and sea.wave.height > 0.0
         self._fd_rot = {
             (axis, sign): exp_so3(sign * _FD_STEP * np.eye(3)[axis])
             for axis in range(3) for sign in (1.0, -1.0)
         }
+        self._end_tables = _end_tables(top, bottom)
+        self._no_acceleration = np.zeros((bodies.count, 3))
+        self._seabed_tables = (np.zeros(bodies.count),) * 3
+        self._fd_rotations = np.array([[self._fd_rot[(axis, sign)] for axis in range(3)]
+                                       for sign in (1.0, -1.0)])
         self._table24 = self._tiled_table(24)
         self._table12 = self._tiled_table(12)
 
@@ -199,12 +210,14 @@ class ChainModel:
     ) -> ChainForces:
         """Generalised forces of connectors, end joints and fluid / gravity loads
         (``waves=False``: current only, for the static shape)."""
+        if self.compiled:
+            return self._compiled_forces(state, t, top_motion, bottom_motion, waves)
         b = self.bodies
         r, rot, v = state.position, state.rotation, state.velocity
         w = matvec(rot, state.angular_velocity)
         gen = np.zeros((b.count, 6))
         cw = connector_wrench(self.connectors, r[:-1], rot[:-1], v[:-1], w[:-1],
-                              r[1:], rot[1:], v[1:], w[1:])
+                              r[1:], rot[1:], v[1:], w[1:], compiled=self.compiled)
         gen[:-1, :3] += cw.force_prev
         gen[:-1, 3:] += cw.torque_prev
         gen[1:, :3] += cw.force_next
@@ -236,6 +249,38 @@ class ChainModel:
         gen[:, 3:] -= cross(big_w, self._inertia_total * big_w)
         return ChainForces(gen, cw.local_force[:, 0], top_force, bottom_force,
                            cw.local_force, cw.local_moment)
+
+    def _compiled_forces(self, state: ChainState, t: float, top_motion: EndMotion | None,
+                         bottom_motion: EndMotion | None, waves: bool) -> ChainForces:
+        """``forces`` by ``chain_kernel.chain_forces_kernel``."""
+        b, n = self.bodies, self.n_bodies
+        r = state.position
+        if waves and self._has_waves:
+            water_v, water_a = self.sea.kinematics(r, t)
+        else:
+            water_v, water_a = self.sea.current.velocity(r[:, 2]), self._no_acceleration
+        kind, anchor, spring, rotational, reference = self._end_tables
+        motion = np.zeros((2, 2, 3))
+        kind = kind.copy()
+        for j, m in enumerate((top_motion, bottom_motion)):
+            if m is None:
+                kind[j] = NO_JOINT
+            else:
+                motion[j, 0], motion[j, 1] = m.position, m.velocity
+        sb = self.seabed
+        c = self.connectors
+        gen = np.empty((n, 6))
+        local = np.empty((2, n - 1, 3))
+        end_force = np.empty((2, 3))
+        chain_forces_kernel(
+            r, state.rotation, state.velocity, state.angular_velocity, c.stiffness, c.damping,
+            c.anchor_prev, c.anchor_next, water_v, water_a, bool(waves and self._has_waves),
+            b.drag_normal, b.drag_axial, b.wet_weight, b.axial_load, b.added_mass,
+            self._inertia_total, sb is not None, sb.level if sb is not None else 0.0,
+            *(self._seabed_tables if sb is None else (sb.stiffness, sb.damping, sb.clearance)),
+            -1 if self.friction_reaction is None else self.friction_reaction,
+            kind, anchor, spring, rotational, reference, motion, gen, local, end_force)
+        return ChainForces(gen, local[0, :, 0], end_force[0], end_force[1], local[0], local[1])
 
     @staticmethod
     def _end_wrench(joint: EndJoint, state: ChainState, w: np.ndarray, k: int,
@@ -340,6 +385,14 @@ class ChainModel:
         connectors, or of the connector indices ``subset``; rows and columns are the DOF of
         the connector's two bodies, torques and rotations in their body frames."""
         r, rot = state.position, state.rotation
+        if self.compiled:
+            c = self.connectors
+            index = np.arange(c.count) if subset is None else np.asarray(subset, dtype=np.int64)
+            stiff = np.empty((index.shape[0], 12, 12))
+            damp = np.empty((index.shape[0], 12, 12))
+            connector_jacobian_kernel(c.stiffness, c.damping, c.anchor_prev, c.anchor_next,
+                                      r, rot, index, self._fd_rotations, _FD_STEP, stiff, damp)
+            return stiff, damp
         if subset is None:
             first, second = slice(0, -1), slice(1, None)
             table24, table12 = self._table24, self._table12
@@ -388,7 +441,8 @@ class ChainModel:
                     q[block] = np.matmul(q[block], self._fd_rot[(dof - 3, sign)])
         zero = np.zeros((24 * nc, 3))
         cw = connector_wrench(table, ri.reshape(-1, 3), qi.reshape(-1, 3, 3), zero, zero,
-                              rj.reshape(-1, 3), qj.reshape(-1, 3, 3), zero, zero, dampers=False)
+                              rj.reshape(-1, 3), qj.reshape(-1, 3, 3), zero, zero, dampers=False,
+                              compiled=self.compiled)
         cols = self._stacked(cw, 24, rot_i, rot_j)
         return (cols[:, :, :12] - cols[:, :, 12:]) / (2.0 * _FD_STEP)
 
@@ -405,7 +459,7 @@ class ChainModel:
         vel = vel.reshape(4, 12 * nc, 3)
         cw = connector_wrench(table, np.tile(r_i, (12, 1)), np.tile(rot_i, (12, 1, 1)),
                               vel[0], vel[1], np.tile(r_j, (12, 1)), np.tile(rot_j, (12, 1, 1)),
-                              vel[2], vel[3], springs=False)
+                              vel[2], vel[3], springs=False, compiled=self.compiled)
         return self._stacked(cw, 12, rot_i, rot_j)
 
     @staticmethod
@@ -486,3 +540,20 @@ def _cross3(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     a0, a1, a2 = a.tolist()
     b0, b1, b2 = b.tolist()
     return np.array([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
+
+
+def _end_tables(top: EndJoint | None, bottom: EndJoint | None) -> tuple[np.ndarray, ...]:
+    """The end joints as ``chain_forces_kernel`` takes them: kind, anchor, spring,
+    rotational spring and reference frame of the top and the bottom joint."""
+    kind = np.zeros(2, dtype=np.int64)
+    anchor, spring = np.zeros((2, 3)), np.zeros((2, 2))
+    rotational, reference = np.zeros((2, 2, 3)), np.tile(np.eye(3), (2, 1, 1))
+    for j, joint in enumerate((top, bottom)):
+        if joint is None:
+            continue
+        kind[j] = BALL if joint.rotational_stiffness is None else CLAMP
+        anchor[j], spring[j] = joint.anchor, (joint.stiffness, joint.damping)
+        if joint.rotational_stiffness is not None:
+            rotational[j] = joint.rotational_stiffness, joint.rotational_damping
+            reference[j] = joint.reference
+    return kind, anchor, spring, rotational, reference

@@ -1,0 +1,23 @@
+"""Which implementation of the physics' inner loops runs: the compiled kernels (numba,
+``njit(cache=True)``: compiled once per machine into ``__pycache__``, loaded from there on
+every later start) or the pure-numpy reference they are tested against.
+
+``DSM_SIM_KERNELS=numpy`` in the environment selects the reference for the objects built
+after it is set (each model reads it when it is constructed); anything else, or unset, the
+compiled kernels.
+"""
+
+from __future__ import annotations
+
+import os
+
+ENVIRONMENT = "DSM_SIM_KERNELS"
+CHOICES = ("numba", "numpy")
+
+
+def compiled() -> bool:
+    """True unless the environment selects the numpy reference."""
+    choice = os.environ.get(ENVIRONMENT, "numba").strip().lower() or "numba"
+    if choice not in CHOICES:
+        raise ValueError(f"{ENVIRONMENT} must be one of {', '.join(CHOICES)}, got {choice!r}")
+    return choice == "numba"

@@ -1,0 +1,206 @@
+"""Compiled eq.-(8) connector wrench and its Jacobian blocks: the loops over connectors of
+``connector.connector_wrench`` and ``ChainModel.connector_jacobians`` (the numpy references),
+one connector at a time on 3-vectors held as tuples (no allocation in the loops)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+_SMALL = 1e-8
+
+Vec = tuple[float, float, float]
+Mat = tuple[Vec, Vec, Vec]  # rows
+
+
+@njit(cache=True)
+def load_mat(m: np.ndarray) -> Mat:
+    """A 3 x 3 array as a tuple of rows."""
+    return ((m[0, 0], m[0, 1], m[0, 2]), (m[1, 0], m[1, 1], m[1, 2]),
+            (m[2, 0], m[2, 1], m[2, 2]))
+
+
+@njit(cache=True)
+def load_vec(x: np.ndarray) -> Vec:
+    return (x[0], x[1], x[2])
+
+
+@njit(cache=True)
+def mv(m: Mat, x: Vec) -> Vec:
+    """m @ x."""
+    return (m[0][0] * x[0] + m[0][1] * x[1] + m[0][2] * x[2],
+            m[1][0] * x[0] + m[1][1] * x[1] + m[1][2] * x[2],
+            m[2][0] * x[0] + m[2][1] * x[1] + m[2][2] * x[2])
+
+
+@njit(cache=True)
+def mtv(m: Mat, x: Vec) -> Vec:
+    """m^T @ x."""
+    return (m[0][0] * x[0] + m[1][0] * x[1] + m[2][0] * x[2],
+            m[0][1] * x[0] + m[1][1] * x[1] + m[2][1] * x[2],
+            m[0][2] * x[0] + m[1][2] * x[1] + m[2][2] * x[2])
+
+
+@njit(cache=True)
+def mm(a: Mat, b: Mat) -> Mat:
+    """a @ b."""
+    return (mtv(b, a[0]), mtv(b, a[1]), mtv(b, a[2]))
+
+
+@njit(cache=True)
+def column(m: Mat, j: int) -> Vec:
+    return (m[0][j], m[1][j], m[2][j])
+
+
+@njit(cache=True)
+def cross3(a: Vec, b: Vec) -> Vec:
+    """a x b."""
+    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
+
+
+@njit(cache=True)
+def add(a: Vec, b: Vec) -> Vec:
+    return (a[0] + b[0], a[1] + b[1], a[2] + b[2])
+
+
+@njit(cache=True)
+def sub(a: Vec, b: Vec) -> Vec:
+    return (a[0] - b[0], a[1] - b[1], a[2] - b[2])
+
+
+@njit(cache=True)
+def transpose(m: Mat) -> Mat:
+    return (column(m, 0), column(m, 1), column(m, 2))
+
+
+@njit(cache=True)
+def log_rel(rot_i: Mat, rot_j: Mat) -> Vec:
+    """log(R_i^T R_j)."""
+    return log_mat(mm(transpose(rot_i), rot_j))
+
+
+@njit(cache=True)
+def log_mat(r: Mat) -> Vec:
+    """The rotation vector of a rotation by less than pi, as ``rotation.log_so3``."""
+    e0 = 0.5 * (r[2][1] - r[1][2])
+    e1 = 0.5 * (r[0][2] - r[2][0])
+    e2 = 0.5 * (r[1][0] - r[0][1])
+    s = math.sqrt(e0 * e0 + e1 * e1 + e2 * e2)
+    c = 0.5 * (r[0][0] + r[1][1] + r[2][2] - 1.0)
+    theta = math.atan2(s, c)
+    factor = 1.0 + theta * theta / 6.0 if s < _SMALL else theta / s
+    return (e0 * factor, e1 * factor, e2 * factor)
+
+
+@njit(cache=True)
+def wrench(k: np.ndarray, c: np.ndarray, a_prev: Vec, a_next: Vec,
+           r_i: Vec, rot_i: Mat, v_i: Vec, w_i: Vec, r_j: Vec, rot_j: Mat, v_j: Vec, w_j: Vec,
+           springs: bool, dampers: bool) -> tuple[Vec, Vec, Vec, Vec, Vec, Vec]:
+    """One connector's wrench: force and torque on the previous body, force and torque on
+    the next body (world frame), local force and moment."""
+    pa = mv(rot_i, a_prev)
+    pb = mv(rot_j, a_next)
+    d = sub(add(r_j, pb), add(r_i, pa))
+    arm = add(pa, d)
+    lf = (0.0, 0.0, 0.0)
+    lm = (0.0, 0.0, 0.0)
+    if springs:
+        dl = mtv(rot_i, d)
+        phi = log_rel(rot_i, rot_j)
+        lf = (k[0] * dl[0], k[1] * dl[1], k[2] * dl[2])
+        lm = (k[3] * phi[0], k[4] * phi[1], k[5] * phi[2])
+    if dampers:
+        vrel = mtv(rot_i, sub(add(v_j, cross3(w_j, pb)), add(v_i, cross3(w_i, arm))))
+        wrel = mtv(rot_i, sub(w_j, w_i))
+        lf = (lf[0] + c[0] * vrel[0], lf[1] + c[1] * vrel[1], lf[2] + c[2] * vrel[2])
+        lm = (lm[0] + c[3] * wrel[0], lm[1] + c[4] * wrel[1], lm[2] + c[5] * wrel[2])
+    force = mv(rot_i, lf)
+    moment = mv(rot_i, lm)
+    neg = (-force[0], -force[1], -force[2])
+    return (force, add(cross3(arm, force), moment), neg,
+            sub(cross3(force, pb), moment), lf, lm)
+
+
+@njit(cache=True)
+def connector_wrench_kernel(
+    stiffness: np.ndarray, damping: np.ndarray, anchor_prev: np.ndarray, anchor_next: np.ndarray,
+    r_i: np.ndarray, rot_i: np.ndarray, v_i: np.ndarray, w_i: np.ndarray,
+    r_j: np.ndarray, rot_j: np.ndarray, v_j: np.ndarray, w_j: np.ndarray,
+    springs: bool, dampers: bool, out: np.ndarray,
+) -> None:
+    """Eq. (8) wrench of every connector into ``out`` (6, n, 3), rows as ``wrench`` returns."""
+    for n in range(stiffness.shape[0]):
+        rows = wrench(stiffness[n], damping[n], load_vec(anchor_prev[n]),
+                      load_vec(anchor_next[n]), load_vec(r_i[n]), load_mat(rot_i[n]),
+                      load_vec(v_i[n]), load_vec(w_i[n]), load_vec(r_j[n]), load_mat(rot_j[n]),
+                      load_vec(v_j[n]), load_vec(w_j[n]), springs, dampers)
+        for row in range(6):
+            for a in range(3):
+                out[row, n, a] = rows[row][a]
+
+
+@njit(cache=True)
+def _store_column(rows: tuple[Vec, Vec, Vec, Vec, Vec, Vec], rot_i: Mat, rot_j: Mat,
+                  out: np.ndarray, j: int, scale: float) -> None:
+    """Add ``scale`` times a wrench, torques in the body frames, to column j of ``out``."""
+    ti = mtv(rot_i, rows[1])
+    tj = mtv(rot_j, rows[3])
+    for a in range(3):
+        out[a, j] += scale * rows[0][a]
+        out[3 + a, j] += scale * ti[a]
+        out[6 + a, j] += scale * rows[2][a]
+        out[9 + a, j] += scale * tj[a]
+
+
+@njit(cache=True)
+def connector_jacobian_kernel(
+    stiffness: np.ndarray, damping: np.ndarray, anchor_prev: np.ndarray, anchor_next: np.ndarray,
+    position: np.ndarray, rotation: np.ndarray, connectors: np.ndarray, fd_rotation: np.ndarray,
+    fd_step: float, stiff_out: np.ndarray, damp_out: np.ndarray,
+) -> None:
+    """Stiffness (central differences of step ``fd_step``; ``fd_rotation`` (2, 3, 3, 3): the
+    body-frame perturbation rotations for the signs +, - and each axis) and damping (exact,
+    unit velocities) 12 x 12 blocks of the connectors ``connectors`` (connector k joins
+    bodies k and k + 1) into ``stiff_out`` / ``damp_out`` (len(connectors), 12, 12)."""
+    zero = (0.0, 0.0, 0.0)
+    units = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
+    stiff_out[:] = 0.0
+    damp_out[:] = 0.0
+    for m in range(connectors.shape[0]):
+        n = connectors[m]
+        k, c = stiffness[n], damping[n]
+        ap, an = load_vec(anchor_prev[n]), load_vec(anchor_next[n])
+        r_i, r_j = load_vec(position[n]), load_vec(position[n + 1])
+        rot_i, rot_j = load_mat(rotation[n]), load_mat(rotation[n + 1])
+        out_k, out_d = stiff_out[m], damp_out[m]
+        for j in range(12):
+            side, dof = j // 6, j % 6
+            for sign_index in range(2):
+                sign = 1.0 if sign_index == 0 else -1.0
+                ri, rj, qi, qj = r_i, r_j, rot_i, rot_j
+                if dof < 3:
+                    step = (sign * fd_step * units[dof][0], sign * fd_step * units[dof][1],
+                            sign * fd_step * units[dof][2])
+                    if side == 0:
+                        ri = add(r_i, step)
+                    else:
+                        rj = add(r_j, step)
+                elif side == 0:
+                    qi = mm(rot_i, load_mat(fd_rotation[sign_index, dof - 3]))
+                else:
+                    qj = mm(rot_j, load_mat(fd_rotation[sign_index, dof - 3]))
+                rows = wrench(k, c, ap, an, ri, qi, zero, zero, rj, qj, zero, zero, True, False)
+                _store_column(rows, rot_i, rot_j, out_k, j, sign / (2.0 * fd_step))
+            vi, wi, vj, wj = zero, zero, zero, zero
+            if j < 3:
+                vi = units[j]
+            elif j < 6:
+                wi = column(rot_i, j - 3)
+            elif j < 9:
+                vj = units[j - 6]
+            else:
+                wj = column(rot_j, j - 9)
+            rows = wrench(k, c, ap, an, r_i, rot_i, vi, wi, r_j, rot_j, vj, wj, False, True)
+            _store_column(rows, rot_i, rot_j, out_d, j, 1.0)

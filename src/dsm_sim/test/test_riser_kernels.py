@@ -1,0 +1,83 @@
+"""The compiled riser kernels against the numpy reference they replace."""
+
+import numpy as np
+import pytest
+
+from dsm_sim.riser import RiserParams, RiserSystem
+from dsm_sim.riser.chain import EndMotion
+from dsm_sim.riser.connector import connector_wrench
+from dsm_sim.riser.rotation import exp_so3
+
+VESSEL = np.array([0.0, 0.0, 0.0])
+TOW = np.array([100.0, 0.0, -998.5])
+
+
+@pytest.fixture(scope="module")
+def moving_state():
+    """The Table-1 system's initial shape with random velocities and a little twist."""
+    system = RiserSystem(RiserParams())
+    state = system.initial_shape(VESSEL, TOW)
+    rng = np.random.default_rng(7)
+    n = system.model.n_bodies
+    state.rotation = np.matmul(state.rotation, exp_so3(0.02 * rng.standard_normal((n, 3))))
+    state.position += 0.01 * rng.standard_normal((n, 3))
+    state.velocity = 0.3 * rng.standard_normal((n, 3))
+    state.angular_velocity = 0.05 * rng.standard_normal((n, 3))
+    return system, state
+
+
+@pytest.mark.parametrize(("springs", "dampers"), [(True, True), (True, False), (False, True)])
+def test_connector_wrench_kernel_matches_numpy(moving_state, springs, dampers):
+    system, s = moving_state
+    w = np.einsum("nij,nj->ni", s.rotation, s.angular_velocity)
+    args = (system.model.connectors, s.position[:-1], s.rotation[:-1], s.velocity[:-1], w[:-1],
+            s.position[1:], s.rotation[1:], s.velocity[1:], w[1:])
+    ref = connector_wrench(*args, springs=springs, dampers=dampers, compiled=False)
+    new = connector_wrench(*args, springs=springs, dampers=dampers, compiled=True)
+    for name in ("force_prev", "torque_prev", "force_next", "torque_next", "local_force",
+                 "local_moment"):
+        a, b = getattr(ref, name), getattr(new, name)
+        assert np.allclose(a, b, rtol=1e-12, atol=1e-9 * np.abs(a).max()), name
+
+
+def test_connector_jacobian_kernel_matches_numpy(moving_state):
+    system, s = moving_state
+    model = system.model
+    model.compiled = False
+    ref = model.connector_jacobians(s)
+    ref_sub = model.connector_jacobians(s, np.array([3, 100, 200]))
+    model.compiled = True
+    new = model.connector_jacobians(s)
+    new_sub = model.connector_jacobians(s, np.array([3, 100, 200]))
+    for a, b in zip((*ref, *ref_sub), (*new, *new_sub), strict=True):
+        assert a.shape == b.shape
+        assert np.allclose(a, b, rtol=1e-6, atol=1e-7 * np.abs(a).max())
+
+
+@pytest.mark.parametrize(("waves", "lowered", "ends"), [
+    (False, 0.0, True), (True, 0.0, True), (False, 5.0, True), (False, 0.0, False)])
+def test_chain_forces_kernel_matches_numpy(moving_state, waves, lowered, ends):
+    """With and without waves, with the hose end pressed into the seabed, without ends."""
+    system, s = moving_state
+    if waves:
+        system = RiserSystem(RiserParams.from_dict({"ocean": {"wave_height": 3.0,
+                                                              "wave_period": 9.0}}))
+    s = s.copy()
+    s.position[:, 2] -= lowered
+    model = system.model
+    assert (model.seabed.penetration(s.position[:, 2]).max() > 0.0) == (lowered > 0.0)
+    top, bottom = EndMotion(VESSEL, np.array([0.1, 0.2, 0.0])), EndMotion(TOW)
+    if not ends:
+        top = bottom = None
+    model.compiled = False
+    ref = model.forces(s, 3.0, top, bottom)
+    static_ref = model.forces(s, 3.0, top, bottom, waves=False)
+    model.compiled = True
+    new = model.forces(s, 3.0, top, bottom)
+    static_new = model.forces(s, 3.0, top, bottom, waves=False)
+    assert np.allclose(static_ref.generalized, static_new.generalized, rtol=1e-12,
+                       atol=1e-9 * np.abs(static_ref.generalized).max())
+    for name in ("generalized", "tension", "top_force", "bottom_force", "connector_local_force",
+                 "connector_local_moment"):
+        a, b = getattr(ref, name), getattr(new, name)
+        assert np.allclose(a, b, rtol=1e-12, atol=1e-9 * np.abs(a).max()), name
