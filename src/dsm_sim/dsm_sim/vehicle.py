@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from . import kernels
 from .errors import PhysicsDivergenceError
 from .hydrodynamics import DragTable, FluidResistance, default_table_path
 from .sediment import (
@@ -30,6 +31,15 @@ from .sediment import (
 )
 from .track import drive_step, relaxation_factors, slip_ratio, station_distances
 from .validation import ParameterError, finite
+from .vehicle_kernel import (
+    CONVERGED,
+    SINGULAR,
+    compaction_kernel,
+    memory_kernel,
+    renew_kernel,
+    shear_kernel,
+    vertical_kernel,
+)
 from .vehicle_params import VehicleParams
 
 FloatArray = NDArray[np.float64]
@@ -105,8 +115,11 @@ class TrackedVehicle:
 
     def __init__(
         self, params: VehicleParams, sediment: SedimentParams, *,
-        x: float = 0.0, y: float = 0.0, yaw: float = 0.0,
+        x: float = 0.0, y: float = 0.0, yaw: float = 0.0, compiled: bool | None = None,
     ) -> None:
+        """``compiled``: the step's inner loops by ``vehicle_kernel`` or (False) by the numpy
+        reference; None: as ``dsm_sim.kernels`` selects."""
+        self.compiled = kernels.compiled() if compiled is None else compiled
         self.params = params
         self.sediment = sediment
         p = params
@@ -203,38 +216,14 @@ class TrackedVehicle:
         self._area = self._link_area * abs(math.cos(st.pitch) * math.cos(st.roll))
         memory = self._solve_vertical(self._load_targets(tow_x, tow_y, tfz, fluid_x, fluid_y))
 
-        # shear displacements, eqs. (3), (5), integrated exactly over the step
-        rate = self._rate
-        np.multiply(self._inv_xi_fwd if vt_l >= 0.0 else self._inv_xi_rev, abs(vt_l) * dt,
-                    out=rate[:n_el])
-        np.multiply(self._inv_xi_fwd if vt_r >= 0.0 else self._inv_xi_rev, abs(vt_r) * dt,
-                    out=rate[n_el:])
-        relax, weight = relaxation_factors(rate)
-        b = self._b
-        np.multiply(self._y, r * dt, out=b[0])
-        b[0, :n_el] += (vt_l - u) * dt
-        b[0, n_el:] += (vt_r - u) * dt
-        np.multiply(self._x, r * dt, out=b[1])
-        b[1] += v * dt
-        b *= weight
-        j = st.j
-        b += j * relax  # b is now the step's change of j
-        j += b
-
-        # shear forces, eqs. (2), (4): Mohr-Coulomb strength times the hump curve
-        contact = contact_share(self._pressure, memory, sed.full_contact_pressure)
-        tau_area = peak_shear_stress(self._pressure, contact, sed.c, self._tan_phi)
-        tau_area *= self._area
-        shear = shear_stress_ratio(j, sed.K_omega, sed.K_r)
-        shear *= np.sign(j)
-        b *= self._damping / dt  # Kelvin-Voigt term beta k0 dj/dt (soil hysteresis)
-        shear += b
-        shear *= tau_area
-        shear[1] *= -1.0
-        self._shear = shear
-        sums = shear @ self._shear_map
-        soil_x, soil_y = float(sums[0, 0]), float(sums[1, 0])
-        soil_n = float(sums[1, 1] - sums[0, 2])
+        if self.compiled:
+            self._shear = np.empty((2, 2 * n_el))
+            soil_x, soil_y, soil_n = shear_kernel(
+                st.j, self._inv_xi_fwd, self._inv_xi_rev, vt_l, vt_r, dt, u, v, r, self._x,
+                self._y, self._pressure, memory.p_at_max, sed.full_contact_pressure, sed.c,
+                self._tan_phi, self._area, sed.K_omega, sed.K_r, self._damping, self._shear)
+        else:
+            soil_x, soil_y, soil_n = self._shear_forces(memory, vt_l, vt_r, u, v, r, dt)
 
         res_l, res_r = self._compaction_resistance(memory)
         eps = p.resistance_speed_epsilon
@@ -368,11 +357,56 @@ class TrackedVehicle:
         zeta = 0.5 * sed.shear_damping_time * omega
         return 2.0 * (math.sqrt(1.0 + zeta * zeta) - zeta) / omega
 
+    def _shear_forces(self, memory: SoilMemory, vt_l: float, vt_r: float, u: float, v: float,
+                      r: float, dt: float) -> tuple[float, float, float]:
+        """Shear displacements of eqs. (3), (5) over the step and the shear forces of eqs.
+        (2), (4), the numpy reference of ``vehicle_kernel.shear_kernel``; their sums (F_x,
+        F_y, yaw moment)."""
+        n_el = self._n
+        sed = self.sediment
+        st = self.state
+        # shear displacements, eqs. (3), (5), integrated exactly over the step
+        rate = self._rate
+        np.multiply(self._inv_xi_fwd if vt_l >= 0.0 else self._inv_xi_rev, abs(vt_l) * dt,
+                    out=rate[:n_el])
+        np.multiply(self._inv_xi_fwd if vt_r >= 0.0 else self._inv_xi_rev, abs(vt_r) * dt,
+                    out=rate[n_el:])
+        relax, weight = relaxation_factors(rate)
+        b = self._b
+        np.multiply(self._y, r * dt, out=b[0])
+        b[0, :n_el] += (vt_l - u) * dt
+        b[0, n_el:] += (vt_r - u) * dt
+        np.multiply(self._x, r * dt, out=b[1])
+        b[1] += v * dt
+        b *= weight
+        j = st.j
+        b += j * relax  # b is now the step's change of j
+        j += b
+
+        # shear forces, eqs. (2), (4): Mohr-Coulomb strength times the hump curve
+        contact = contact_share(self._pressure, memory, sed.full_contact_pressure)
+        tau_area = peak_shear_stress(self._pressure, contact, sed.c, self._tan_phi)
+        tau_area *= self._area
+        shear = shear_stress_ratio(j, sed.K_omega, sed.K_r)
+        shear *= np.sign(j)
+        b *= self._damping / dt  # Kelvin-Voigt term beta k0 dj/dt (soil hysteresis)
+        shear += b
+        shear *= tau_area
+        shear[1] *= -1.0
+        self._shear = shear
+        sums = shear @ self._shear_map
+        soil_x, soil_y = float(sums[0, 0]), float(sums[1, 0])
+        return soil_x, soil_y, float(sums[1, 1] - sums[0, 2])
+
     def _renew_memory(self, travel_l: float, travel_r: float) -> None:
         """Renew the soil memory z_max as the ground moves under the tracks, with the same
         first-order Eulerian approximation as eq. (3): dz_max/dt = -(|v| / x_i) z_max, x_i
         counted from the end where virgin soil enters (the front when driving forward)."""
         if travel_l == 0.0 and travel_r == 0.0:
+            return
+        if self.compiled:
+            renew_kernel(self.state.z_max, self._inv_xi_fwd, self._inv_xi_rev, travel_l,
+                         travel_r)
             return
         n_el = self._n
         rate = self._rate
@@ -413,12 +447,20 @@ class TrackedVehicle:
         Sets pressures and sinkages, updates z_max and returns the memory used."""
         st = self.state
         sed = self.sediment
-        memory = SoilMemory.of(st.z_max, self._modulus, sed.n, sed.unloading_fraction)
+        if self.compiled:
+            z_low, p_at_max, slope = np.empty((3, 2 * self._n))
+            memory_kernel(st.z_max, self._modulus, sed.n, sed.unloading_fraction, z_low,
+                          p_at_max, slope)
+            memory = SoilMemory(st.z_max, z_low, p_at_max, slope, sed.unloading_fraction)
+        else:
+            memory = SoilMemory.of(st.z_max, self._modulus, sed.n, sed.unloading_fraction)
         tol = self.NEWTON_TOLERANCE * self.params.wet_weight
         tol_m = tol * 0.5 * self.params.contact_length
         q = self._q
         (z0, a0, b0), (z1, a1, b1) = self._q_last, q
         self._q_last = (z1, a1, b1)
+        if self.compiled:
+            return self._solve_vertical_compiled(memory, target, tol, tol_m, (z0, a0, b0))
         # first guess: damped extrapolation of the last two solutions, unless that is far
         # off (after a jump in the loads), then the last solution
         q[0], q[1], q[2] = 1.8 * z1 - 0.8 * z0, 1.8 * a1 - 0.8 * a0, 1.8 * b1 - 0.8 * b0
@@ -467,6 +509,34 @@ class TrackedVehicle:
         st.roll = math.asin(min(max(float(q[2]) / math.cos(st.pitch), -1.0), 1.0))
         return memory
 
+    def _solve_vertical_compiled(self, memory: SoilMemory, target: tuple[float, float, float],
+                                 tol: float, tol_m: float, q_last: tuple[float, float, float]
+                                 ) -> SoilMemory:
+        """``_solve_vertical`` by ``vehicle_kernel.vertical_kernel``."""
+        st = self.state
+        sed = self.sediment
+        self._sinkage = np.empty(2 * self._n)
+        self._pressure = np.empty(2 * self._n)
+        residual = np.empty(3)
+        status = vertical_kernel(
+            self._q, np.array(q_last), memory.z_max, memory.z_low, memory.unload_slope,
+            memory.p_at_max, sed.unloading_fraction, self._modulus, sed.n, self._tangent_floor,
+            self._sink_map, self._area, np.array(target), self._unloading, tol, tol_m,
+            self.NEWTON_ITERATIONS, self._sinkage, self._pressure, residual)
+        if status == SINGULAR:
+            raise PhysicsDivergenceError(
+                "vehicle", f"vertical equilibrium singular at t={st.time:.3f} s (contact lost)")
+        if status != CONVERGED:
+            raise PhysicsDivergenceError(
+                "vehicle", f"no vertical equilibrium at t={st.time:.3f} s "
+                f"(force residual {residual[0]:.3g} N after {self.NEWTON_ITERATIONS} iterations)")
+        q = self._q
+        np.maximum(st.z_max, self._sinkage, out=st.z_max)
+        st.z = float(q[0])
+        st.pitch = math.asin(min(max(float(q[1]), -1.0), 1.0))
+        st.roll = math.asin(min(max(float(q[2]) / math.cos(st.pitch), -1.0), 1.0))
+        return memory
+
     def _residual(self, q: FloatArray, memory: SoilMemory, target: tuple[float, float, float]
                   ) -> tuple[float, float, float]:
         """Force / moment residual of the vertical equilibrium at q (sum F_n - load, sum
@@ -502,6 +572,9 @@ class TrackedVehicle:
         rises of the memory profile along the track (b k z^(n+1) / (n+1) when level).
         The work k z^(n+1) / (n+1) is formed as p(z_max) z_max / (n+1), with p(z_max) the
         larger of this step's pressure and the pressure at the old memory."""
+        scale = self.params.track_width / (self.sediment.n + 1.0)
+        if self.compiled:
+            return compaction_kernel(self._pressure, memory.p_at_max, self.state.z_max, scale)
         pad = self._energy_pad
         rows = pad[:, 1:]
         np.maximum(self._pressure.reshape(2, self._n), memory.p_at_max.reshape(2, self._n),
@@ -510,7 +583,6 @@ class TrackedVehicle:
         rises = rows - pad[:, :-1]
         np.maximum(rises, 0.0, out=rises)
         total = rises.sum(axis=1)
-        scale = self.params.track_width / (self.sediment.n + 1.0)
         return scale * float(total[0]), scale * float(total[1])
 
 
