@@ -81,3 +81,23 @@ def test_chain_forces_kernel_matches_numpy(moving_state, waves, lowered, ends):
                  "connector_local_moment"):
         a, b = getattr(ref, name), getattr(new, name)
         assert np.allclose(a, b, rtol=1e-12, atol=1e-9 * np.abs(a).max()), name
+
+
+def test_step_kernels_match_numpy(moving_state):
+    """The block-tridiagonal product and the state update, including rotations below the
+    small-angle switch of Rodrigues' formula."""
+    system, s = moving_state
+    model = system.model
+    stiff, damp = model.jacobians(s, EndMotion(VESSEL), EndMotion(TOW))
+    rng = np.random.default_rng(3)
+    x = rng.standard_normal((model.n_bodies, 6))
+    for block in (stiff, damp):
+        ref = block.matvec(x)
+        assert np.allclose(ref, block.matvec(x, compiled=True), rtol=1e-12,
+                           atol=1e-12 * np.abs(ref).max())
+    dq = 0.01 * x
+    dq[::7, 3:] *= 1e-7
+    ref, new = s.advanced(dq), s.advanced(dq, compiled=True)
+    assert np.allclose(ref.position, new.position, rtol=0, atol=1e-12)
+    assert np.allclose(ref.rotation, new.rotation, rtol=0, atol=1e-14)
+    assert np.array_equal(ref.velocity, new.velocity)

@@ -39,8 +39,8 @@ def test_static_shape_is_a_saddle_above_the_seabed(static_system):
 
 def test_static_loads_balance_the_external_loads(static_system):
     """Riser on vessel + riser on vehicle = the sum of all external loads on the riser (wet
-    weight, current drag of eq. 9; the slurry friction of eq. 10 has its reaction at the
-    pump, no net force): the connectors are internal."""
+    weight, current drag of eq. 9, slurry friction of eq. 10 and its reaction along the
+    pump's axis): the connectors are internal."""
     s = static_system
     out = s.outputs()
     b = s.model.bodies
@@ -49,6 +49,10 @@ def test_static_loads_balance_the_external_loads(static_system):
     current = CurrentProfile(depth=1000.0).velocity(st.position[:, 2])
     external = morison_drag(current, axis, b.drag_normal, b.drag_axial)
     external[:, 2] -= b.wet_weight
+    friction = b.axial_load[:, None] * axis
+    pump_axis = axis[s.pump_index]
+    external -= friction
+    external[s.pump_index] += (friction.sum(axis=0) @ pump_axis) * pump_axis
     total = external.sum(axis=0)
     # each body's force residual is below TOL: their sum bounds the imbalance
     assert np.allclose(out.top_force + out.vehicle_force, total, rtol=0, atol=b.count * TOL)
@@ -67,23 +71,35 @@ def _still_water(reaction: str) -> RiserParams:
 
 def test_the_pump_takes_the_reaction_of_the_slurry_friction():
     """In still water the statics hold the weights alone: with the pump's reaction the
-    riser on vessel + riser on vehicle is the sum of the wet weights (modules' net buoyancy
-    included), no net friction; without it (the paper's way) the eq.-(10) friction of every
-    pipe element lifts the riser, and the top carries less by its vertical sum."""
+    vertical riser on vessel + riser on vehicle is the sum of the wet weights (modules' net
+    buoyancy included), no net friction along the (vertical) riser; without it (the paper's
+    way) the eq.-(10) friction of every pipe element lifts the riser, and the top carries
+    less by its vertical sum."""
     pumped, paper = RiserSystem(_still_water("pump")), RiserSystem(_still_water("none"))
     for system in (pumped, paper):
         system.solve_static(VESSEL, TOW)
     b = pumped.model.bodies
     assert pumped.model.friction_reaction == pumped.pump_index
-    weight = np.array([0.0, 0.0, -float(np.sum(b.wet_weight))])
+    weight = -float(np.sum(b.wet_weight))
     out = pumped.outputs()
-    assert np.allclose(out.top_force + out.vehicle_force, weight, rtol=0, atol=b.count * TOL)
+    axis = pumped.state.rotation[:, :, 0]
+    friction = -(b.axial_load[:, None] * axis).sum(axis=0)
+    pump_axis = axis[pumped.pump_index]
+    reaction = -(friction @ pump_axis) * pump_axis
+    assert abs(pump_axis[2]) > 0.9999  # the pump hangs vertically: the reaction is vertical
+    total = out.top_force + out.vehicle_force
+    # exact: weights, friction and its reaction; the hose's horizontal friction is left to
+    # the hose (its bends carry it), and vertically the friction is gone to within the
+    # pump's tilt (0.5 deg: 16 N of 28.9 kN)
+    assert np.allclose(total, np.array([0.0, 0.0, weight]) + friction + reaction, rtol=0,
+                       atol=b.count * TOL)
+    assert abs(total[2] - weight) < 1e-3 * friction[2]
     ref = paper.outputs()
     axis = paper.state.rotation[:, :, 0]
     friction = -(paper.model.bodies.axial_load[:, None] * axis).sum(axis=0)
     assert friction[2] > 2.5e4  # 900 m x 29.9 N/m + 300 m x 23.2 N/m, nearly all upward
-    assert np.allclose(ref.top_force + ref.vehicle_force, weight + friction, rtol=0,
-                       atol=b.count * TOL)
+    assert np.allclose(ref.top_force + ref.vehicle_force,
+                       np.array([0.0, 0.0, weight]) + friction, rtol=0, atol=b.count * TOL)
     # the riser hangs nearly straight from the vessel: the top loses the friction's lift
     assert out.top_tension - ref.top_tension == pytest.approx(friction[2], rel=0.01)
 

@@ -23,6 +23,7 @@ from dsm_sim.riser.connector import ConnectorTable, ConnectorWrench, connector_w
 from dsm_sim.riser.connector_kernel import connector_jacobian_kernel
 from dsm_sim.riser.loads import SeabedContact, SeaState, morison_drag
 from dsm_sim.riser.rotation import cross, exp_so3, log_so3, matvec, skew, tmatvec
+from dsm_sim.riser.step_kernel import advance_kernel, block_matvec_kernel
 from dsm_sim.validation import ParameterError
 
 _FD_STEP = 1e-6
@@ -113,8 +114,15 @@ class ChainState:
         return ChainState(self.position.copy(), self.rotation.copy(), self.velocity.copy(),
                           self.angular_velocity.copy())
 
-    def advanced(self, dq: np.ndarray) -> ChainState:
-        """The state moved by dq (n, 6): translation + body-frame rotation vector."""
+    def advanced(self, dq: np.ndarray, compiled: bool = False) -> ChainState:
+        """The state moved by dq (n, 6): translation + body-frame rotation vector
+        (``compiled``: by ``step_kernel.advance_kernel``)."""
+        if compiled:
+            position, rotation = np.empty_like(self.position), np.empty_like(self.rotation)
+            advance_kernel(self.position, self.rotation, np.ascontiguousarray(dq), position,
+                           rotation)
+            return ChainState(position, rotation, self.velocity.copy(),
+                              self.angular_velocity.copy())
         return ChainState(self.position + dq[:, :3],
                           np.matmul(self.rotation, exp_so3(dq[:, 3:])),
                           self.velocity.copy(), self.angular_velocity.copy())
@@ -141,7 +149,12 @@ class BlockMatrix:
     upper: np.ndarray
     lower: np.ndarray
 
-    def matvec(self, x: np.ndarray) -> np.ndarray:
+    def matvec(self, x: np.ndarray, compiled: bool = False) -> np.ndarray:
+        """A x for x (n, 6) (``compiled``: by ``step_kernel.block_matvec_kernel``)."""
+        if compiled:
+            y = np.empty_like(x)
+            block_matvec_kernel(self.diag, self.upper, self.lower, np.ascontiguousarray(x), y)
+            return y
         y = np.einsum("nij,nj->ni", self.diag, x)
         y[:-1] += np.einsum("nij,nj->ni", self.upper, x[1:])
         y[1:] += np.einsum("nij,nj->ni", self.lower, x[:-1])
@@ -163,9 +176,10 @@ class ChainModel:
         friction_reaction: int | None = None,
         compiled: bool | None = None,
     ) -> None:
-        """``friction_reaction``: the body (the lift pump) that takes the reaction of the
-        axial (eq.-10 slurry friction) loads of all bodies, so that they have no net force
-        on the chain; None: no reaction. ``compiled``: the compiled kernels or (False) the
+        """``friction_reaction``: the body (the lift pump) that takes, along its own axis,
+        the reaction of the axial (eq.-10 slurry friction) loads of all bodies: their sum's
+        component along that axis, so that they have no net force along it; None: no
+        reaction. ``compiled``: the compiled kernels or (False) the
         numpy reference; None: as ``dsm_sim.kernels`` selects."""
         if connectors.count != bodies.count - 1:
             raise ParameterError(
@@ -235,7 +249,8 @@ class ChainModel:
         friction = b.axial_load[:, None] * axis
         gen[:, :3] -= friction
         if self.friction_reaction is not None:
-            gen[self.friction_reaction, :3] += friction.sum(axis=0)
+            pump_axis = axis[self.friction_reaction]
+            gen[self.friction_reaction, :3] += (friction.sum(axis=0) @ pump_axis) * pump_axis
         if water_a is not None and self._has_waves:
             gen[:, :3] += matvec(rot, b.added_mass * tmatvec(rot, water_a))
         top_force = np.zeros(3)

@@ -1,7 +1,7 @@
 """Compiled generalised forces of the DEM chain: the loop over bodies of ``ChainModel.forces``
 (its numpy code is the reference) — connectors (eq. 8), Morison drag and added-mass inertia
-(eq. 9), wet weight, seabed contact, slurry friction (eq. 10) and its reaction, end joints,
-gyroscopic torque."""
+(eq. 9), wet weight, seabed contact, slurry friction (eq. 10) and its reaction at the pump,
+end joints, gyroscopic torque."""
 
 from __future__ import annotations
 
@@ -99,8 +99,11 @@ def chain_forces_kernel(
             for a in range(3):
                 gen[b, a] += inertia[a]
     if friction_reaction >= 0:
+        pump_axis = column(load_mat(rotation[friction_reaction]), 0)
+        along = (friction_sum[0] * pump_axis[0] + friction_sum[1] * pump_axis[1]
+                 + friction_sum[2] * pump_axis[2])
         for a in range(3):
-            gen[friction_reaction, a] += friction_sum[a]
+            gen[friction_reaction, a] += along * pump_axis[a]
     for j in range(2):
         end_force[j] = 0.0
         if end_kind[j] == NO_JOINT:

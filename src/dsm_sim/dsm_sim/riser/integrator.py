@@ -168,14 +168,14 @@ class ThetaIntegrator:
                 self._refresh(state, h, *start, turned=alignment < self._cos_batch)
         th = self.theta
         u = np.concatenate((state.velocity, state.angular_velocity), axis=1)
-        rhs = h * forces.generalized + (h * h * th) * self._stiffness.matvec(u)
+        rhs = h * forces.generalized + (h * h * th) * self._stiffness.matvec(u, model.compiled)
         for joint, m0, m1, k in ((model.top, start[0], end[0], 0),
                                  (model.bottom, start[1], end[1], model.n_bodies - 1)):
             if joint is not None and m0 is not None and m1 is not None:
                 rhs[k] += (h * th) * model.end_forcing(
                     state, k, joint, m1.position - m0.position, m1.velocity - m0.velocity)
         du = self.solver.solve(rhs)
-        new = state.advanced(h * (u + th * du))
+        new = state.advanced(h * (u + th * du), model.compiled)
         u1 = u + du
         new.velocity = u1[:, :3]
         new.angular_velocity = u1[:, 3:]

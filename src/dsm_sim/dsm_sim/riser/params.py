@@ -246,8 +246,9 @@ FRICTION_REACTIONS = ("pump", "none")
 class SlurryParams:
     """Internal mixture flow of eq. (10): Darcy friction factor, density (kg/m^3), speed (m/s),
     and where the reaction of the wall friction goes: ``pump`` (the lift pump, which drives
-    the flow, takes the vector sum of the friction on every pipe element, so the pipe feels
-    no net friction) or ``none`` (the paper's way: the friction lifts the pipe unopposed)."""
+    the flow, is pushed back along its axis by the friction of every pipe element, so the
+    pipe feels no net friction along the riser) or ``none`` (the paper's way: the friction
+    lifts the pipe unopposed)."""
 
     friction_factor: float = 0.02
     density: float = 1150.0

@@ -1,0 +1,69 @@
+"""Compiled pieces of the integrator's step: the block-tridiagonal product and the state
+update with body-frame rotation vectors (the numpy references are ``BlockMatrix.matvec``
+and ``ChainState.advanced`` with ``rotation.exp_so3``)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+_SMALL = 1e-8
+
+
+@njit(cache=True)
+def block_matvec_kernel(diag: np.ndarray, upper: np.ndarray, lower: np.ndarray,
+                        x: np.ndarray, out: np.ndarray) -> None:
+    """out = A x for the block-tridiagonal A (6 x 6 blocks) and x (n, 6)."""
+    n = diag.shape[0]
+    for k in range(n):
+        for i in range(6):
+            acc = 0.0
+            for j in range(6):
+                acc += diag[k, i, j] * x[k, j]
+            out[k, i] = acc
+    for k in range(n - 1):
+        for i in range(6):
+            acc_up = 0.0
+            acc_low = 0.0
+            for j in range(6):
+                acc_up += upper[k, i, j] * x[k + 1, j]
+                acc_low += lower[k, i, j] * x[k, j]
+            out[k, i] += acc_up
+            out[k + 1, i] += acc_low
+
+
+@njit(cache=True)
+def advance_kernel(position: np.ndarray, rotation: np.ndarray, dq: np.ndarray,
+                   new_position: np.ndarray, new_rotation: np.ndarray) -> None:
+    """r + dq[:, :3] and R exp([dq[:, 3:]]_x) (Rodrigues' formula, as ``exp_so3``)."""
+    e = np.empty((3, 3))
+    for k in range(position.shape[0]):
+        for a in range(3):
+            new_position[k, a] = position[k, a] + dq[k, a]
+        p0, p1, p2 = dq[k, 3], dq[k, 4], dq[k, 5]
+        theta2 = p0 * p0 + p1 * p1 + p2 * p2
+        theta = math.sqrt(theta2)
+        if theta < _SMALL:
+            sa, cb = 1.0 - theta2 / 6.0, 0.5 - theta2 / 24.0
+        else:
+            sa, cb = math.sin(theta) / theta, (1.0 - math.cos(theta)) / (theta * theta)
+        p = (p0, p1, p2)
+        for a in range(3):
+            for b in range(3):
+                e[a, b] = (cb * p[a]) * p[b]
+        diag = 1.0 - cb * theta2
+        e[0, 0] += diag
+        e[1, 1] += diag
+        e[2, 2] += diag
+        e[0, 1] -= sa * p2
+        e[1, 0] += sa * p2
+        e[0, 2] += sa * p1
+        e[2, 0] -= sa * p1
+        e[1, 2] -= sa * p0
+        e[2, 1] += sa * p0
+        for a in range(3):
+            for b in range(3):
+                new_rotation[k, a, b] = (rotation[k, a, 0] * e[0, b] + rotation[k, a, 1] * e[1, b]
+                                         + rotation[k, a, 2] * e[2, b])
