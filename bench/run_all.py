@@ -10,8 +10,15 @@ through; each ends with a JSON line of its figures), then two figures of the who
 
 Each figure is the median and the spread (min..max) over repeats.
 
+``--baseline DIR`` runs every benchmark also on another checkout of the project (a git
+worktree with its own ``.venv``, e.g. of the last release), interleaved with this one —
+each script baseline first, then this tree; the missions alternate run by run — so that
+both sets of figures come from the same machine under the same load, and reports the
+ratio of each figure (this tree / baseline). A script the baseline does not have is run
+on this tree only.
+
     .venv/bin/python bench/run_all.py [--quick] [--duration 1100] [--mission-repeats 2]
-                                      [--only NAME ...] [--json FILE]
+                                      [--only NAME ...] [--baseline DIR] [--json FILE]
 """
 
 from __future__ import annotations
@@ -27,6 +34,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -44,6 +52,7 @@ SCRIPTS: dict[str, tuple[list[str], list[str]]] = {
     'bench_vehicle': ([], ['--repeats', '2', '--steps', '500', '--run-repeats', '1']),
     'bench_riser': ([], ['--repeats', '1', '--duration', '20', '--scaling-steps', '20']),
     'bench_control': ([], ['--repeats', '2', '--steps', '500']),
+    'bench_compile': ([], ['--repeats', '1']),
 }
 MISSION = 'mission'
 QUICK_DURATION = 10.0
@@ -51,6 +60,24 @@ QUICK_DURATION = 10.0
 
 class BenchError(RuntimeError):
     """A benchmark that did not run to the end; the message names it."""
+
+
+@dataclass(frozen=True)
+class Tree:
+    """A checkout the benchmarks run on: its name in the output, its root and its Python."""
+
+    label: str
+    root: Path
+    python: str
+
+
+def baseline_tree(directory: Path) -> Tree:
+    root = directory.resolve()
+    python = root / '.venv' / 'bin' / 'python'
+    if not (root / 'bench').is_dir() or not python.is_file():
+        raise SystemExit(f'run_all: --baseline {directory}: expected a checkout with bench/ '
+                         f'and its own .venv (no {python})')
+    return Tree('baseline', root, str(python))
 
 
 def machine() -> dict[str, Any]:
@@ -66,11 +93,11 @@ def machine() -> dict[str, Any]:
             'python': platform.python_version()}
 
 
-def run_script(name: str, arguments: list[str]) -> dict[str, Any]:
+def run_script(name: str, arguments: list[str], tree: Tree) -> dict[str, Any]:
     """Run one bench script, echo its text, return the figures of its final JSON line."""
-    print(f'\n== {name} {" ".join(arguments)}'.rstrip(), flush=True)
-    result = subprocess.run([sys.executable, str(BENCH / f'{name}.py'), *arguments],
-                            capture_output=True, text=True, cwd=REPO)
+    print(f'\n== {name} {" ".join(arguments)} [{tree.label}]', flush=True)
+    result = subprocess.run([tree.python, str(tree.root / 'bench' / f'{name}.py'), *arguments],
+                            capture_output=True, text=True, cwd=tree.root)
     lines = result.stdout.rstrip().splitlines()
     if result.returncode != 0 or not lines:
         sys.stdout.write(result.stdout)
@@ -83,14 +110,14 @@ def run_script(name: str, arguments: list[str]) -> dict[str, Any]:
         raise BenchError(f'{name}: the last line of its output is not its figures JSON') from None
 
 
-def run_mission(out: Path, duration: float, inprocess: bool) -> dict[str, float]:
+def run_mission(out: Path, duration: float, inprocess: bool, tree: Tree) -> dict[str, float]:
     """One `dsm run`; its wall time and real-time factor from the bag's metadata."""
-    command = [sys.executable, '-m', 'dsm_runtime.cli.main', 'run', '--duration',
+    command = [tree.python, '-m', 'dsm_runtime.cli.main', 'run', '--duration',
                str(duration), '--out', str(out), '--no-analysis', '--quiet']
     if inprocess:
         command.append('--inprocess')
     env = dict(os.environ, ROS_DOMAIN_ID=str(random.randint(100, 200)))
-    result = subprocess.run(command, capture_output=True, text=True, cwd=REPO, env=env)
+    result = subprocess.run(command, capture_output=True, text=True, cwd=tree.root, env=env)
     if result.returncode != 0:
         lines = result.stderr.strip().splitlines() or ['no output']
         errors = [line for line in lines if 'error' in line.lower()] or lines
@@ -101,25 +128,31 @@ def run_mission(out: Path, duration: float, inprocess: bool) -> dict[str, float]
 
 
 def mission_figures(duration: float, repeats: int, analysis_repeats: int,
-                    directory: Path) -> dict[str, Any]:
-    """RTF in process and over DDS, then the analysis time of the first in-process bag."""
-    figures: dict[str, Any] = {}
+                    directory: Path, trees: list[Tree]) -> dict[str, dict[str, Any]]:
+    """RTF in process and over DDS of every tree (runs alternating between the trees), then
+    the analysis time of this tree's first in-process bag; figures per tree label."""
+    figures: dict[str, dict[str, Any]] = {tree.label: {} for tree in trees}
     first_bag: Path | None = None
-    print(f'\n== mission: dsm run --duration {duration:g}, {repeats} repeats per transport',
-          flush=True)
+    print(f'\n== mission: dsm run --duration {duration:g}, {repeats} repeats per transport'
+          f'{" and tree" if len(trees) > 1 else ""}', flush=True)
     for transport in ('inprocess', 'dds'):
-        runs = []
+        runs: dict[str, list[dict[str, float]]] = {tree.label: [] for tree in trees}
         for k in range(repeats):
-            out = directory / f'{transport}_{k}'
-            runs.append(run_mission(out, duration, transport == 'inprocess'))
-            first_bag = first_bag or out
-        rtf = [r['rtf'] for r in runs]
-        wall = [r['wall_s'] for r in runs]
-        figures[f'mission_rtf_{transport}'] = figure(rtf, 'x real time')
-        figures[f'mission_wall_{transport}'] = figure(wall, 's')
-        print(f'  {transport:9s} {duration:g} s simulated: RTF median {statistics.median(rtf):.1f}'
-              f' ({min(rtf):.1f}..{max(rtf):.1f}), wall median {statistics.median(wall):.1f} s '
-              f'({min(wall):.1f}..{max(wall):.1f})', flush=True)
+            for tree in trees:
+                out = directory / f'{tree.label}_{transport}_{k}'
+                runs[tree.label].append(run_mission(out, duration, transport == 'inprocess',
+                                                    tree))
+                if tree is trees[-1]:
+                    first_bag = first_bag or out
+        for tree in trees:
+            rtf = [r['rtf'] for r in runs[tree.label]]
+            wall = [r['wall_s'] for r in runs[tree.label]]
+            figures[tree.label][f'mission_rtf_{transport}'] = figure(rtf, 'x real time')
+            figures[tree.label][f'mission_wall_{transport}'] = figure(wall, 's')
+            print(f'  {tree.label:8s} {transport:9s} {duration:g} s simulated: RTF median '
+                  f'{statistics.median(rtf):.1f} ({min(rtf):.1f}..{max(rtf):.1f}), wall median '
+                  f'{statistics.median(wall):.1f} s ({min(wall):.1f}..{max(wall):.1f})',
+                  flush=True)
     assert first_bag is not None
     from dsm_bringup.analysis import analyze_bag
 
@@ -128,7 +161,7 @@ def mission_figures(duration: float, repeats: int, analysis_repeats: int,
         start = time.perf_counter()
         analyze_bag(first_bag, directory / f'analysis_{k}.json', directory / f'plots_{k}')
         times.append(time.perf_counter() - start)
-    figures['analysis_with_plots'] = figure(times, 's')
+    figures[trees[-1].label]['analysis_with_plots'] = figure(times, 's')
     size = sum(f.stat().st_size for f in first_bag.iterdir()) / 2**20
     print(f'  analysis of a {duration:g} s bag ({size:.1f} MiB) with JSON and Figs. 15-18: '
           f'median {statistics.median(times):.2f} s ({min(times):.2f}..{max(times):.2f}, '
@@ -136,12 +169,21 @@ def mission_figures(duration: float, repeats: int, analysis_repeats: int,
     return figures
 
 
-def summary_lines(results: dict[str, dict[str, Any]]) -> list[str]:
-    lines = ['', '== summary (median, min..max over n repeats or samples)']
+def summary_lines(results: dict[str, dict[str, Any]],
+                  baseline: dict[str, dict[str, Any]] | None = None) -> list[str]:
+    """The figures of this tree, each with the baseline's and the ratio if there is one."""
+    lines = ['', '== summary (median, min..max over n repeats or samples)'
+             + ('; baseline, and this tree / baseline' if baseline is not None else '')]
     for script, figures in results.items():
         for name, f in figures.items():
-            lines.append(f'  {script:24s} {name:34s} {f["median"]:12.4g} {f["unit"]:12s} '
-                         f'{f["min"]:.4g}..{f["max"]:.4g} (n={f["n"]})')
+            line = (f'  {script:24s} {name:34s} {f["median"]:12.4g} {f["unit"]:12s} '
+                    f'{f["min"]:.4g}..{f["max"]:.4g} (n={f["n"]})')
+            b = (baseline or {}).get(script, {}).get(name)
+            if b is not None:
+                ratio = f['median'] / b['median'] if b['median'] else float('nan')
+                line += (f'  | baseline {b["median"]:.4g} ({b["min"]:.4g}..{b["max"]:.4g}), '
+                         f'ratio {ratio:.3g}')
+            lines.append(line)
     return lines
 
 
@@ -158,6 +200,9 @@ def main() -> int:
                         help='analyses of the mission bag (default 3, --quick 1)')
     parser.add_argument('--only', nargs='+', choices=[*SCRIPTS, MISSION], default=None,
                         help='run only these benchmarks')
+    parser.add_argument('--baseline', type=Path, default=None, metavar='DIR',
+                        help='also run every benchmark on this checkout (with its own .venv), '
+                             'interleaved, and report the ratios')
     parser.add_argument('--json', type=Path, default=None, metavar='FILE',
                         help='write every figure, the machine and the command here')
     args = parser.parse_args()
@@ -171,26 +216,36 @@ def main() -> int:
     started = datetime.datetime.now(datetime.timezone.utc).isoformat(timespec='seconds')
     print(f'machine: {info["cpu"]}, {info["cores"]} cores, {info["system"]}, '
           f'Python {info["python"]}; started {started}', flush=True)
-    results: dict[str, dict[str, Any]] = {}
+    trees = [Tree('new', REPO, sys.executable)]
+    if args.baseline is not None:
+        trees.insert(0, baseline_tree(args.baseline))
+    results: dict[str, dict[str, dict[str, Any]]] = {tree.label: {} for tree in trees}
     failures: list[str] = []
     for name in selected:
         try:
             if name == MISSION:
                 with tempfile.TemporaryDirectory(prefix='bench_mission_') as tmp:
-                    results[name] = mission_figures(duration, mission_repeats,
-                                                    analysis_repeats, Path(tmp))
-            else:
-                full, quick = SCRIPTS[name]
-                results[name] = run_script(name, quick if args.quick else full)
+                    for label, figures in mission_figures(duration, mission_repeats,
+                                                          analysis_repeats, Path(tmp),
+                                                          trees).items():
+                        results[label][name] = figures
+                continue
+            full, quick = SCRIPTS[name]
+            for tree in trees:
+                if (tree.root / 'bench' / f'{name}.py').is_file():
+                    results[tree.label][name] = run_script(name, quick if args.quick else full,
+                                                           tree)
         except BenchError as exc:
             print(f'run_all: {exc}', file=sys.stderr, flush=True)
             failures.append(name)
-    print('\n'.join(summary_lines(results)))
+    print('\n'.join(summary_lines(results['new'], results.get('baseline'))))
     if args.json is not None:
         args.json.write_text(json.dumps({
             'command': ' '.join(['bench/run_all.py', *sys.argv[1:]]), 'started': started,
             'machine': info, 'quick': args.quick, 'mission_duration_s': duration,
-            'failed': failures, 'figures': results}, indent=2) + '\n')
+            'failed': failures, 'figures': results['new'],
+            **({'baseline': {'directory': str(trees[0].root), 'figures': results['baseline']}}
+               if args.baseline is not None else {})}, indent=2) + '\n')
         print(f'figures written to {args.json}')
     return 1 if failures else 0
 

@@ -5,7 +5,6 @@ import pytest
 
 from dsm_sim.riser import RiserParams, RiserSystem
 from dsm_sim.riser.chain import EndMotion
-from dsm_sim.riser.connector import connector_wrench
 from dsm_sim.riser.rotation import exp_so3
 
 VESSEL = np.array([0.0, 0.0, 0.0])
@@ -24,20 +23,6 @@ def moving_state():
     state.velocity = 0.3 * rng.standard_normal((n, 3))
     state.angular_velocity = 0.05 * rng.standard_normal((n, 3))
     return system, state
-
-
-@pytest.mark.parametrize(("springs", "dampers"), [(True, True), (True, False), (False, True)])
-def test_connector_wrench_kernel_matches_numpy(moving_state, springs, dampers):
-    system, s = moving_state
-    w = np.einsum("nij,nj->ni", s.rotation, s.angular_velocity)
-    args = (system.model.connectors, s.position[:-1], s.rotation[:-1], s.velocity[:-1], w[:-1],
-            s.position[1:], s.rotation[1:], s.velocity[1:], w[1:])
-    ref = connector_wrench(*args, springs=springs, dampers=dampers, compiled=False)
-    new = connector_wrench(*args, springs=springs, dampers=dampers, compiled=True)
-    for name in ("force_prev", "torque_prev", "force_next", "torque_next", "local_force",
-                 "local_moment"):
-        a, b = getattr(ref, name), getattr(new, name)
-        assert np.allclose(a, b, rtol=1e-12, atol=1e-9 * np.abs(a).max()), name
 
 
 def test_connector_jacobian_kernel_matches_numpy(moving_state):

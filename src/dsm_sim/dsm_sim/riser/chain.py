@@ -231,7 +231,7 @@ class ChainModel:
         w = matvec(rot, state.angular_velocity)
         gen = np.zeros((b.count, 6))
         cw = connector_wrench(self.connectors, r[:-1], rot[:-1], v[:-1], w[:-1],
-                              r[1:], rot[1:], v[1:], w[1:], compiled=self.compiled)
+                              r[1:], rot[1:], v[1:], w[1:])
         gen[:-1, :3] += cw.force_prev
         gen[:-1, 3:] += cw.torque_prev
         gen[1:, :3] += cw.force_next
@@ -269,7 +269,9 @@ class ChainModel:
                          bottom_motion: EndMotion | None, waves: bool) -> ChainForces:
         """``forces`` by ``chain_kernel.chain_forces_kernel``."""
         b, n = self.bodies, self.n_bodies
-        r = state.position
+        # one memory layout for the kernel (the integrator's velocities are column slices)
+        r, rot, v, big_w = (np.ascontiguousarray(a) for a in (
+            state.position, state.rotation, state.velocity, state.angular_velocity))
         if waves and self._has_waves:
             water_v, water_a = self.sea.kinematics(r, t)
         else:
@@ -288,7 +290,7 @@ class ChainModel:
         local = np.empty((2, n - 1, 3))
         end_force = np.empty((2, 3))
         chain_forces_kernel(
-            r, state.rotation, state.velocity, state.angular_velocity, c.stiffness, c.damping,
+            r, rot, v, big_w, c.stiffness, c.damping,
             c.anchor_prev, c.anchor_next, water_v, water_a, bool(waves and self._has_waves),
             b.drag_normal, b.drag_axial, b.wet_weight, b.axial_load, b.added_mass,
             self._inertia_total, sb is not None, sb.level if sb is not None else 0.0,
@@ -406,7 +408,8 @@ class ChainModel:
             stiff = np.empty((index.shape[0], 12, 12))
             damp = np.empty((index.shape[0], 12, 12))
             connector_jacobian_kernel(c.stiffness, c.damping, c.anchor_prev, c.anchor_next,
-                                      r, rot, index, self._fd_rotations, _FD_STEP, stiff, damp)
+                                      np.ascontiguousarray(r), np.ascontiguousarray(rot), index,
+                                      self._fd_rotations, _FD_STEP, stiff, damp)
             return stiff, damp
         if subset is None:
             first, second = slice(0, -1), slice(1, None)
@@ -456,8 +459,7 @@ class ChainModel:
                     q[block] = np.matmul(q[block], self._fd_rot[(dof - 3, sign)])
         zero = np.zeros((24 * nc, 3))
         cw = connector_wrench(table, ri.reshape(-1, 3), qi.reshape(-1, 3, 3), zero, zero,
-                              rj.reshape(-1, 3), qj.reshape(-1, 3, 3), zero, zero, dampers=False,
-                              compiled=self.compiled)
+                              rj.reshape(-1, 3), qj.reshape(-1, 3, 3), zero, zero, dampers=False)
         cols = self._stacked(cw, 24, rot_i, rot_j)
         return (cols[:, :, :12] - cols[:, :, 12:]) / (2.0 * _FD_STEP)
 
@@ -474,7 +476,7 @@ class ChainModel:
         vel = vel.reshape(4, 12 * nc, 3)
         cw = connector_wrench(table, np.tile(r_i, (12, 1)), np.tile(rot_i, (12, 1, 1)),
                               vel[0], vel[1], np.tile(r_j, (12, 1)), np.tile(rot_j, (12, 1, 1)),
-                              vel[2], vel[3], springs=False, compiled=self.compiled)
+                              vel[2], vel[3], springs=False)
         return self._stacked(cw, 12, rot_i, rot_j)
 
     @staticmethod

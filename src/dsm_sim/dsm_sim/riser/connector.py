@@ -15,7 +15,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from dsm_sim.riser.connector_kernel import connector_wrench_kernel
 from dsm_sim.riser.rotation import cross, log_so3, matvec, tmatvec
 from dsm_sim.validation import ParameterError
 
@@ -64,16 +63,9 @@ def connector_wrench(
     table: ConnectorTable,
     r_i: np.ndarray, rot_i: np.ndarray, v_i: np.ndarray, w_i: np.ndarray,
     r_j: np.ndarray, rot_j: np.ndarray, v_j: np.ndarray, w_j: np.ndarray,
-    *, springs: bool = True, dampers: bool = True, compiled: bool = False,
+    *, springs: bool = True, dampers: bool = True,
 ) -> ConnectorWrench:
-    """Eq. (8) spring and damper wrench of every connector (vectorised over connectors;
-    ``compiled``: the same by ``connector_kernel``, this numpy code is its reference)."""
-    if compiled:
-        out = np.empty((6, *r_i.shape))
-        connector_wrench_kernel(table.stiffness, table.damping, table.anchor_prev,
-                                table.anchor_next, r_i, rot_i, v_i, w_i, r_j, rot_j, v_j, w_j,
-                                springs, dampers, out)
-        return ConnectorWrench(*out)
+    """Eq. (8) spring and damper wrench of every connector (vectorised over connectors)."""
     pa = matvec(rot_i, table.anchor_prev)
     pb = matvec(rot_j, table.anchor_next)
     d = (r_j + pb) - (r_i + pa)

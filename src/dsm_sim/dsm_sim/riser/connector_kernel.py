@@ -1,6 +1,6 @@
-"""Compiled eq.-(8) connector wrench and its Jacobian blocks: the loops over connectors of
-``connector.connector_wrench`` and ``ChainModel.connector_jacobians`` (the numpy references),
-one connector at a time on 3-vectors held as tuples (no allocation in the loops)."""
+"""Compiled eq.-(8) connector wrench (of ``connector.connector_wrench``, the numpy reference)
+and the connectors' Jacobian blocks (of ``ChainModel.connector_jacobians``), one connector
+at a time on 3-vectors held as tuples (no allocation in the loops)."""
 
 from __future__ import annotations
 
@@ -121,24 +121,6 @@ def wrench(k: np.ndarray, c: np.ndarray, a_prev: Vec, a_next: Vec,
     neg = (-force[0], -force[1], -force[2])
     return (force, add(cross3(arm, force), moment), neg,
             sub(cross3(force, pb), moment), lf, lm)
-
-
-@njit(cache=True)
-def connector_wrench_kernel(
-    stiffness: np.ndarray, damping: np.ndarray, anchor_prev: np.ndarray, anchor_next: np.ndarray,
-    r_i: np.ndarray, rot_i: np.ndarray, v_i: np.ndarray, w_i: np.ndarray,
-    r_j: np.ndarray, rot_j: np.ndarray, v_j: np.ndarray, w_j: np.ndarray,
-    springs: bool, dampers: bool, out: np.ndarray,
-) -> None:
-    """Eq. (8) wrench of every connector into ``out`` (6, n, 3), rows as ``wrench`` returns."""
-    for n in range(stiffness.shape[0]):
-        rows = wrench(stiffness[n], damping[n], load_vec(anchor_prev[n]),
-                      load_vec(anchor_next[n]), load_vec(r_i[n]), load_mat(rot_i[n]),
-                      load_vec(v_i[n]), load_vec(w_i[n]), load_vec(r_j[n]), load_mat(rot_j[n]),
-                      load_vec(v_j[n]), load_vec(w_j[n]), springs, dampers)
-        for row in range(6):
-            for a in range(3):
-                out[row, n, a] = rows[row][a]
 
 
 @njit(cache=True)
