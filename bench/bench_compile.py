@@ -3,8 +3,9 @@
 In a fresh process with an empty numba cache (``NUMBA_CACHE_DIR`` set to a new directory),
 then again with the cache that run filled: the wall time to import ``dsm_sim`` and run
 every kernel once (a vehicle step; the riser's loads, connector Jacobians and one
-integrator step). The difference is the one-off compile time a first start pays; every
-later start loads the kernels from the cache.
+integrator step), as wall time and as the child's CPU time (which the load of a shared
+machine does not inflate). The difference is the one-off compile time a first start
+pays; every later start loads the kernels from the cache.
 
     .venv/bin/python bench/bench_compile.py [--repeats 2]
 """
@@ -13,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import resource
 import statistics
 import subprocess
 import sys
@@ -40,11 +42,20 @@ riser.integrator.step(state, 0.05, 0.0, ends, ends)
 """
 
 
-def timed_run(cache: str) -> float:
+def timed_run(cache: str) -> tuple[float, float]:
+    """Wall time and CPU time (user + system, of the child: what the load of a shared
+    machine does not inflate) of one run."""
     env = dict(os.environ, NUMBA_CACHE_DIR=cache, DSM_SIM_KERNELS='numba')
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
     start = time.perf_counter()
     subprocess.run([sys.executable, '-c', TOUCH_EVERY_KERNEL], check=True, env=env)
-    return time.perf_counter() - start
+    wall = time.perf_counter() - start
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return wall, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+
+
+def spread(values: list[float]) -> str:
+    return (f'median {statistics.median(values):.2f} s ({min(values):.2f}..{max(values):.2f})')
 
 
 def main() -> None:
@@ -56,17 +67,18 @@ def main() -> None:
         with tempfile.TemporaryDirectory(prefix='numba_cache_') as cache:
             cold.append(timed_run(cache))
             warm.append(timed_run(cache))
-    compile_s = [c - w for c, w in zip(cold, warm, strict=True)]
-    print(f'  import and first run of every kernel, empty cache: median '
-          f'{statistics.median(cold):.2f} s ({min(cold):.2f}..{max(cold):.2f})')
-    print(f'  the same, cache filled (a normal start): median {statistics.median(warm):.2f} s '
-          f'({min(warm):.2f}..{max(warm):.2f})')
-    print(f'  first-run compile time: median {statistics.median(compile_s):.2f} s '
-          f'({min(compile_s):.2f}..{max(compile_s):.2f}, {args.repeats} repeats)')
-    print_figures({'kernels_first_run': figure(cold, 's'),
-                   'kernels_cached_start': figure(warm, 's'),
-                   'kernels_compile': figure(compile_s, 's')})
-
+    figures = {}
+    for k, kind in enumerate(('wall', 'cpu')):
+        first = [c[k] for c in cold]
+        cached = [w[k] for w in warm]
+        compile_s = [c - w for c, w in zip(first, cached, strict=True)]
+        print(f'  {kind} time: import and first run of every kernel, empty cache: '
+              f'{spread(first)}; cache filled (a normal start): {spread(cached)}; '
+              f'first-run compile time: {spread(compile_s)}')
+        figures[f'kernels_first_run_{kind}'] = figure(first, 's')
+        figures[f'kernels_cached_start_{kind}'] = figure(cached, 's')
+        figures[f'kernels_compile_{kind}'] = figure(compile_s, 's')
+    print_figures(figures)
 
 if __name__ == '__main__':
     main()

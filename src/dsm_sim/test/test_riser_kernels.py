@@ -86,3 +86,13 @@ def test_step_kernels_match_numpy(moving_state):
     assert np.allclose(ref.position, new.position, rtol=0, atol=1e-12)
     assert np.allclose(ref.rotation, new.rotation, rtol=0, atol=1e-14)
     assert np.array_equal(ref.velocity, new.velocity)
+
+
+def test_the_environment_selects_the_numpy_reference(monkeypatch):
+    monkeypatch.setenv("DSM_SIM_KERNELS", "numpy")
+    assert not RiserSystem(RiserParams()).model.compiled
+    monkeypatch.setenv("DSM_SIM_KERNELS", "numba")
+    assert RiserSystem(RiserParams()).model.compiled
+    monkeypatch.setenv("DSM_SIM_KERNELS", "fortran")
+    with pytest.raises(ValueError, match="DSM_SIM_KERNELS"):
+        RiserSystem(RiserParams())
