@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 
+from dsm_sim.errors import PhysicsDivergenceError
 from dsm_sim.riser import RiserParams, RiserSystem
 from dsm_sim.riser.chain import EndMotion
 from dsm_sim.riser.rotation import exp_so3
@@ -96,3 +97,28 @@ def test_the_environment_selects_the_numpy_reference(monkeypatch):
     monkeypatch.setenv("DSM_SIM_KERNELS", "fortran")
     with pytest.raises(ValueError, match="DSM_SIM_KERNELS"):
         RiserSystem(RiserParams())
+
+
+def test_block_thomas_solver_matches_lapack_on_the_iteration_matrix(moving_state):
+    """The integrator's matrix M - h theta D - (h theta)^2 K of the moving state, h = 0.05 s:
+    the compiled block elimination solves it as the banded LAPACK solver does."""
+    from dsm_sim.riser.chain import BlockMatrix
+    from dsm_sim.riser.integrator import BandedBlockSolver, BlockThomasSolver
+
+    system, s = moving_state
+    model = system.model
+    stiff, damp = model.jacobians(s, EndMotion(VESSEL), EndMotion(TOW))
+    mass = model.mass_matrix(s)
+    a, b = 0.05 * 0.6, (0.05 * 0.6) ** 2
+    mat = BlockMatrix(mass - a * damp.diag - b * stiff.diag, -a * damp.upper - b * stiff.upper,
+                      -a * damp.lower - b * stiff.lower)
+    rhs = np.random.default_rng(5).standard_normal((model.n_bodies, 6)) * 1e3
+    lapack, thomas = BandedBlockSolver(model.n_bodies), BlockThomasSolver(model.n_bodies)
+    lapack.factor(mat)
+    thomas.factor(mat)
+    ref, new = lapack.solve(rhs), thomas.solve(rhs)
+    assert np.allclose(ref, new, rtol=1e-8, atol=1e-10 * np.abs(ref).max())
+    assert np.allclose(mat.matvec(new), rhs, rtol=0, atol=1e-7 * np.abs(rhs).max())
+    singular = BlockMatrix(np.zeros_like(mat.diag), mat.upper, mat.lower)
+    with pytest.raises(PhysicsDivergenceError, match="singular"):
+        thomas.factor(singular)

@@ -11,7 +11,8 @@ with K = dF/dq, D = dF/du of the connectors and end joints and B Dg the change o
 joints' wrench as the vessel and vehicle move by Dg over the step. The iteration matrix is
 banded with 11 sub- and super-diagonals; its LU factors (LAPACK dgbtrf) are kept and reused
 for ``jacobian_interval`` steps, so a step costs one load evaluation and one banded
-back-substitution (dgbtrs), O(n). The matrix is rebuilt after ``jacobian_interval`` steps,
+back-substitution (dgbtrs), O(n) (with the compiled kernels: the block Thomas algorithm,
+``BlockThomasSolver``). The matrix is rebuilt after ``jacobian_interval`` steps,
 when the step size changes, or when a connector tension has changed by a quarter (the
 geometric stiffness follows it). As soon as a body axis has turned by more than
 ``jacobian_rotation`` since its connectors' blocks were computed, the blocks at every body
@@ -31,6 +32,7 @@ from scipy.linalg import lapack
 
 from dsm_sim.errors import PhysicsDivergenceError
 from dsm_sim.riser.chain import BlockMatrix, ChainForces, ChainModel, ChainState, EndMotion
+from dsm_sim.riser.step_kernel import block_factor_kernel, block_solve_kernel
 from dsm_sim.validation import in_range, positive, positive_int
 
 _BAND = 11  # 6 x 6 blocks coupling neighbours: 11 sub- and 11 super-diagonals
@@ -79,6 +81,38 @@ class BandedBlockSolver:
         return x.reshape(self.n_bodies, 6)
 
 
+class BlockThomasSolver:
+    """The same factorisation and solves by the compiled block Thomas algorithm
+    (``step_kernel``): block elimination without pivoting between blocks (within each 6 x 6
+    block with partial pivoting), for the integrator's matrix, whose mass and stiffness
+    blocks dominate their rows; the statics, with its nearly free modes, keeps the banded
+    LAPACK solver."""
+
+    def __init__(self, n_bodies: int) -> None:
+        self.n_bodies = n_bodies
+        self._inverse = np.empty((n_bodies, 6, 6))
+        self._gain = np.empty((max(n_bodies - 1, 0), 6, 6))
+        self._upper: np.ndarray | None = None
+
+    def factor(self, mat: BlockMatrix) -> None:
+        self._upper = np.ascontiguousarray(mat.upper)
+        singular = block_factor_kernel(np.ascontiguousarray(mat.diag), self._upper,
+                                       np.ascontiguousarray(mat.lower), self._inverse,
+                                       self._gain)
+        if singular >= 0:
+            self._upper = None
+            raise PhysicsDivergenceError(
+                "riser", f"singular iteration matrix (block {singular} of the elimination)")
+
+    def solve(self, rhs: np.ndarray) -> np.ndarray:
+        if self._upper is None:
+            raise RuntimeError("BlockThomasSolver.solve called before factor")
+        out = np.empty((self.n_bodies, 6))
+        block_solve_kernel(self._inverse, self._gain, self._upper,
+                           np.ascontiguousarray(rhs.reshape(self.n_bodies, 6)), out)
+        return out
+
+
 class ThetaIntegrator:
     """Steps a ChainModel with the linearly implicit theta-method (see the module docstring)."""
 
@@ -91,7 +125,9 @@ class ThetaIntegrator:
         self._cos_limit = float(np.cos(limit))
         self._cos_batch = float(np.cos(0.5 * limit))
         self._axes: np.ndarray | None = None
-        self.solver = BandedBlockSolver(model.n_bodies)
+        self.solver: BandedBlockSolver | BlockThomasSolver = (
+            BlockThomasSolver(model.n_bodies) if model.compiled
+            else BandedBlockSolver(model.n_bodies))
         self._stiffness: BlockMatrix | None = None
         self._blocks: tuple[np.ndarray, np.ndarray] | None = None
         self._h: float | None = None

@@ -67,3 +67,89 @@ def advance_kernel(position: np.ndarray, rotation: np.ndarray, dq: np.ndarray,
             for b in range(3):
                 new_rotation[k, a, b] = (rotation[k, a, 0] * e[0, b] + rotation[k, a, 1] * e[1, b]
                                          + rotation[k, a, 2] * e[2, b])
+
+
+@njit(cache=True)
+def _invert6(a: np.ndarray, out: np.ndarray) -> bool:
+    """out = a^-1 for a 6 x 6 matrix (Gauss-Jordan, partial pivoting); False if singular."""
+    m = a.copy()
+    out[:] = 0.0
+    for i in range(6):
+        out[i, i] = 1.0
+    for col in range(6):
+        pivot = col
+        for row in range(col + 1, 6):
+            if abs(m[row, col]) > abs(m[pivot, col]):
+                pivot = row
+        if m[pivot, col] == 0.0 or not math.isfinite(m[pivot, col]):
+            return False
+        if pivot != col:
+            for j in range(6):
+                m[col, j], m[pivot, j] = m[pivot, j], m[col, j]
+                out[col, j], out[pivot, j] = out[pivot, j], out[col, j]
+        scale = 1.0 / m[col, col]
+        for j in range(6):
+            m[col, j] *= scale
+            out[col, j] *= scale
+        for row in range(6):
+            if row != col and m[row, col] != 0.0:
+                f = m[row, col]
+                for j in range(6):
+                    m[row, j] -= f * m[col, j]
+                    out[row, j] -= f * out[col, j]
+    return True
+
+
+@njit(cache=True)
+def block_factor_kernel(diag: np.ndarray, upper: np.ndarray, lower: np.ndarray,
+                        inverse: np.ndarray, gain: np.ndarray) -> int:
+    """Block LU of the block-tridiagonal matrix (block Thomas algorithm): the inverses of
+    the eliminated diagonal blocks D'_k (D'_0 = D_0, D'_{k+1} = D_{k+1} - G_k U_k) and the
+    gains G_k = L_k D'_k^-1. Returns -1, or the first block that is singular."""
+    n = diag.shape[0]
+    pivot = diag[0].copy()
+    for k in range(n):
+        if not _invert6(pivot, inverse[k]):
+            return k
+        if k == n - 1:
+            break
+        for i in range(6):
+            for j in range(6):
+                acc = 0.0
+                for m in range(6):
+                    acc += lower[k, i, m] * inverse[k, m, j]
+                gain[k, i, j] = acc
+        for i in range(6):
+            for j in range(6):
+                acc = 0.0
+                for m in range(6):
+                    acc += gain[k, i, m] * upper[k, m, j]
+                pivot[i, j] = diag[k + 1, i, j] - acc
+    return -1
+
+
+@njit(cache=True)
+def block_solve_kernel(inverse: np.ndarray, gain: np.ndarray, upper: np.ndarray,
+                       rhs: np.ndarray, out: np.ndarray) -> None:
+    """x with A x = rhs (n, 6) from ``block_factor_kernel``'s factors."""
+    n = rhs.shape[0]
+    y = rhs.copy()
+    for k in range(n - 1):
+        for i in range(6):
+            acc = 0.0
+            for j in range(6):
+                acc += gain[k, i, j] * y[k, j]
+            y[k + 1, i] -= acc
+    for k in range(n - 1, -1, -1):
+        r = y[k].copy()
+        if k < n - 1:
+            for i in range(6):
+                acc = 0.0
+                for j in range(6):
+                    acc += upper[k, i, j] * out[k + 1, j]
+                r[i] -= acc
+        for i in range(6):
+            acc = 0.0
+            for j in range(6):
+                acc += inverse[k, i, j] * r[j]
+            out[k, i] = acc
