@@ -3,8 +3,8 @@
 every later start) or the pure-numpy reference they are tested against.
 
 ``DSM_SIM_KERNELS=numpy`` in the environment selects the reference for the objects built
-after it is set (each model reads it when it is constructed); anything else, or unset, the
-compiled kernels.
+after it is set (each model reads it when it is constructed); ``numba`` or unset, the
+compiled kernels; any other value is refused.
 """
 
 from __future__ import annotations
