@@ -25,6 +25,7 @@ WORKSPACE = {Path(p).name for p in PACKAGES} | {'dsm_interfaces'}
 MODULES = {
     'numpy': ('numpy', 'python3-numpy'),
     'scipy': ('scipy', 'python3-scipy'),
+    'numba': ('numba', 'python3-numba'),
     'yaml': ('PyYAML', 'python3-yaml'),
     'matplotlib': ('matplotlib', 'python3-matplotlib'),
     'zstandard': ('zstandard', 'python3-zstandard'),

@@ -17,9 +17,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from dsm_sim import kernels
+from dsm_sim.riser.chain_kernel import BALL, CLAMP, NO_JOINT, chain_forces_kernel
 from dsm_sim.riser.connector import ConnectorTable, ConnectorWrench, connector_wrench
+from dsm_sim.riser.connector_kernel import connector_jacobian_kernel
 from dsm_sim.riser.loads import SeabedContact, SeaState, morison_drag
 from dsm_sim.riser.rotation import cross, exp_so3, log_so3, matvec, skew, tmatvec
+from dsm_sim.riser.step_kernel import advance_kernel, block_matvec_kernel
 from dsm_sim.validation import ParameterError
 
 _FD_STEP = 1e-6
@@ -30,7 +34,8 @@ class BodyTable:
     """Per-body properties (arrays of length n, principal values in the body frame, x axial).
 
     wet_weight: weight minus buoyancy (N, > 0 sinks); drag_normal / drag_axial: (1/2) rho C_d A
-    of eq. (9) (N s^2/m^2); axial_load: a constant force along -x (N, eq. (10) friction).
+    of eq. (9) (N s^2/m^2); axial_load: a constant force along -x (N, eq. (10) friction; its
+    reaction, if any, is the ChainModel's ``friction_reaction``).
     """
 
     mass: np.ndarray
@@ -109,8 +114,15 @@ class ChainState:
         return ChainState(self.position.copy(), self.rotation.copy(), self.velocity.copy(),
                           self.angular_velocity.copy())
 
-    def advanced(self, dq: np.ndarray) -> ChainState:
-        """The state moved by dq (n, 6): translation + body-frame rotation vector."""
+    def advanced(self, dq: np.ndarray, compiled: bool = False) -> ChainState:
+        """The state moved by dq (n, 6): translation + body-frame rotation vector
+        (``compiled``: by ``step_kernel.advance_kernel``)."""
+        if compiled:
+            position, rotation = np.empty_like(self.position), np.empty_like(self.rotation)
+            advance_kernel(self.position, self.rotation, np.ascontiguousarray(dq), position,
+                           rotation)
+            return ChainState(position, rotation, self.velocity.copy(),
+                              self.angular_velocity.copy())
         return ChainState(self.position + dq[:, :3],
                           np.matmul(self.rotation, exp_so3(dq[:, 3:])),
                           self.velocity.copy(), self.angular_velocity.copy())
@@ -137,7 +149,12 @@ class BlockMatrix:
     upper: np.ndarray
     lower: np.ndarray
 
-    def matvec(self, x: np.ndarray) -> np.ndarray:
+    def matvec(self, x: np.ndarray, compiled: bool = False) -> np.ndarray:
+        """A x for x (n, 6) (``compiled``: by ``step_kernel.block_matvec_kernel``)."""
+        if compiled:
+            y = np.empty_like(x)
+            block_matvec_kernel(self.diag, self.upper, self.lower, np.ascontiguousarray(x), y)
+            return y
         y = np.einsum("nij,nj->ni", self.diag, x)
         y[:-1] += np.einsum("nij,nj->ni", self.upper, x[1:])
         y[1:] += np.einsum("nij,nj->ni", self.lower, x[:-1])
@@ -155,7 +172,15 @@ class ChainModel:
         top: EndJoint | None = None,
         bottom: EndJoint | None = None,
         seabed: SeabedContact | None = None,
+        *,
+        friction_reaction: int | None = None,
+        compiled: bool | None = None,
     ) -> None:
+        """``friction_reaction``: the body (the lift pump) that takes, along its own axis,
+        the reaction of the axial (eq.-10 slurry friction) loads of all bodies: their sum's
+        component along that axis, so that they have no net force along it; None: no
+        reaction. ``compiled``: the compiled kernels or (False) the
+        numpy reference; None: as ``dsm_sim.kernels`` selects."""
         if connectors.count != bodies.count - 1:
             raise ParameterError(
                 f"chain needs {bodies.count - 1} connectors for {bodies.count} bodies, "
@@ -167,12 +192,19 @@ class ChainModel:
         self.top = top
         self.bottom = bottom
         self.seabed = seabed
+        self.friction_reaction = friction_reaction
+        self.compiled = kernels.compiled() if compiled is None else compiled
         self._inertia_total = bodies.inertia + bodies.added_inertia
         self._has_waves = sea.wave is not None and sea.wave.height > 0.0
         self._fd_rot = {
             (axis, sign): exp_so3(sign * _FD_STEP * np.eye(3)[axis])
             for axis in range(3) for sign in (1.0, -1.0)
         }
+        self._end_tables = _end_tables(top, bottom)
+        self._no_acceleration = np.zeros((bodies.count, 3))
+        self._seabed_tables = (np.zeros(bodies.count),) * 3
+        self._fd_rotations = np.array([[self._fd_rot[(axis, sign)] for axis in range(3)]
+                                       for sign in (1.0, -1.0)])
         self._table24 = self._tiled_table(24)
         self._table12 = self._tiled_table(12)
 
@@ -192,6 +224,8 @@ class ChainModel:
     ) -> ChainForces:
         """Generalised forces of connectors, end joints and fluid / gravity loads
         (``waves=False``: current only, for the static shape)."""
+        if self.compiled:
+            return self._compiled_forces(state, t, top_motion, bottom_motion, waves)
         b = self.bodies
         r, rot, v = state.position, state.rotation, state.velocity
         w = matvec(rot, state.angular_velocity)
@@ -212,7 +246,11 @@ class ChainModel:
         gen[:, 2] -= b.wet_weight
         if self.seabed is not None:
             gen[:, 2] += self.seabed.force(r[:, 2], v[:, 2])[0]
-        gen[:, :3] -= b.axial_load[:, None] * axis
+        friction = b.axial_load[:, None] * axis
+        gen[:, :3] -= friction
+        if self.friction_reaction is not None:
+            pump_axis = axis[self.friction_reaction]
+            gen[self.friction_reaction, :3] += (friction.sum(axis=0) @ pump_axis) * pump_axis
         if water_a is not None and self._has_waves:
             gen[:, :3] += matvec(rot, b.added_mass * tmatvec(rot, water_a))
         top_force = np.zeros(3)
@@ -226,6 +264,40 @@ class ChainModel:
         gen[:, 3:] -= cross(big_w, self._inertia_total * big_w)
         return ChainForces(gen, cw.local_force[:, 0], top_force, bottom_force,
                            cw.local_force, cw.local_moment)
+
+    def _compiled_forces(self, state: ChainState, t: float, top_motion: EndMotion | None,
+                         bottom_motion: EndMotion | None, waves: bool) -> ChainForces:
+        """``forces`` by ``chain_kernel.chain_forces_kernel``."""
+        b, n = self.bodies, self.n_bodies
+        # one memory layout for the kernel (the integrator's velocities are column slices)
+        r, rot, v, big_w = (np.ascontiguousarray(a) for a in (
+            state.position, state.rotation, state.velocity, state.angular_velocity))
+        if waves and self._has_waves:
+            water_v, water_a = self.sea.kinematics(r, t)
+        else:
+            water_v, water_a = self.sea.current.velocity(r[:, 2]), self._no_acceleration
+        kind, anchor, spring, rotational, reference = self._end_tables
+        motion = np.zeros((2, 2, 3))
+        kind = kind.copy()
+        for j, m in enumerate((top_motion, bottom_motion)):
+            if m is None:
+                kind[j] = NO_JOINT
+            else:
+                motion[j, 0], motion[j, 1] = m.position, m.velocity
+        sb = self.seabed
+        c = self.connectors
+        gen = np.empty((n, 6))
+        local = np.empty((2, n - 1, 3))
+        end_force = np.empty((2, 3))
+        chain_forces_kernel(
+            r, rot, v, big_w, c.stiffness, c.damping,
+            c.anchor_prev, c.anchor_next, water_v, water_a, bool(waves and self._has_waves),
+            b.drag_normal, b.drag_axial, b.wet_weight, b.axial_load, b.added_mass,
+            self._inertia_total, sb is not None, sb.level if sb is not None else 0.0,
+            *(self._seabed_tables if sb is None else (sb.stiffness, sb.damping, sb.clearance)),
+            -1 if self.friction_reaction is None else self.friction_reaction,
+            kind, anchor, spring, rotational, reference, motion, gen, local, end_force)
+        return ChainForces(gen, local[0, :, 0], end_force[0], end_force[1], local[0], local[1])
 
     @staticmethod
     def _end_wrench(joint: EndJoint, state: ChainState, w: np.ndarray, k: int,
@@ -294,7 +366,8 @@ class ChainModel:
             touching = self.seabed.penetration(r[:, 2]) > 0.0
             kd[:, 2, 2] -= self.seabed.stiffness * touching
             dd[:, 2, 2] -= self.seabed.damping * touching
-        # the axial (slurry) load -a R e_x turns with the body: dF/dtheta = a R [e_x]_x
+        # the axial (slurry) load -a R e_x turns with the body: dF/dtheta = a R [e_x]_x (its
+        # reaction's change, on the pump from every body, is left to the explicit part)
         kd[:, :3, 3:] += self.bodies.axial_load[:, None, None] * np.matmul(
             state.rotation, skew(np.array([1.0, 0.0, 0.0])))
         # torques are body-frame: turning the body turns the frame they are expressed in
@@ -329,6 +402,15 @@ class ChainModel:
         connectors, or of the connector indices ``subset``; rows and columns are the DOF of
         the connector's two bodies, torques and rotations in their body frames."""
         r, rot = state.position, state.rotation
+        if self.compiled:
+            c = self.connectors
+            index = np.arange(c.count) if subset is None else np.asarray(subset, dtype=np.int64)
+            stiff = np.empty((index.shape[0], 12, 12))
+            damp = np.empty((index.shape[0], 12, 12))
+            connector_jacobian_kernel(c.stiffness, c.damping, c.anchor_prev, c.anchor_next,
+                                      np.ascontiguousarray(r), np.ascontiguousarray(rot), index,
+                                      self._fd_rotations, _FD_STEP, stiff, damp)
+            return stiff, damp
         if subset is None:
             first, second = slice(0, -1), slice(1, None)
             table24, table12 = self._table24, self._table12
@@ -475,3 +557,20 @@ def _cross3(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     a0, a1, a2 = a.tolist()
     b0, b1, b2 = b.tolist()
     return np.array([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
+
+
+def _end_tables(top: EndJoint | None, bottom: EndJoint | None) -> tuple[np.ndarray, ...]:
+    """The end joints as ``chain_forces_kernel`` takes them: kind, anchor, spring,
+    rotational spring and reference frame of the top and the bottom joint."""
+    kind = np.zeros(2, dtype=np.int64)
+    anchor, spring = np.zeros((2, 3)), np.zeros((2, 2))
+    rotational, reference = np.zeros((2, 2, 3)), np.tile(np.eye(3), (2, 1, 1))
+    for j, joint in enumerate((top, bottom)):
+        if joint is None:
+            continue
+        kind[j] = BALL if joint.rotational_stiffness is None else CLAMP
+        anchor[j], spring[j] = joint.anchor, (joint.stiffness, joint.damping)
+        if joint.rotational_stiffness is not None:
+            rotational[j] = joint.rotational_stiffness, joint.rotational_damping
+            reference[j] = joint.reference
+    return kind, anchor, spring, rotational, reference
