@@ -3,7 +3,7 @@
 <package format="3">
   <name>dsm_bringup</name>
   <version>0.1.0</version>
-  <description>The coordinated mining mission: launch of the node graph, parameter files, `dsm run` and the bag analysis `dsm analyze`.</description>
+  <description>The coordinated mining mission: launch of the node graph, parameter files, `dsm run`, the bag analysis `dsm analyze` and the parameter studies `dsm sweep`.</description>
   <maintainer email="dsm@example.org">DSM simulator maintainers</maintainer>
   <license>Apache-2.0</license>
 
@@ -23,6 +23,10 @@
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
+  <exec_depend>python3-scipy</exec_depend>
+  <!-- dsm sweep; Debian/Ubuntu package names, no rosdep keys yet (pip: dask[distributed]) -->
+  <exec_depend>python3-dask</exec_depend>
+  <exec_depend>python3-distributed</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
 

@@ -17,7 +17,8 @@ setup(
     python_requires='>=3.10',
     install_requires=[
         'setuptools',
-        'numpy>=1.26,<3', 'matplotlib>=3.6,<4', 'PyYAML>=6.0,<7',
+        'numpy>=1.26,<3', 'matplotlib>=3.6,<4', 'PyYAML>=6.0,<7', 'scipy>=1.11,<2',
+        'dask[distributed]>=2024.1,<2027',
         'dsm_runtime', 'dsm_sim', 'dsm_control',
     ],
     extras_require={'test': ['pytest>=8,<10']},
@@ -25,13 +26,15 @@ setup(
     maintainer='DSM simulator maintainers',
     maintainer_email='dsm@example.org',
     description='The coordinated mining mission: launch of the node graph, parameter files, '
-                '`dsm run` and the bag analysis `dsm analyze`.',
+                '`dsm run`, the bag analysis `dsm analyze` and the parameter studies '
+                '`dsm sweep`.',
     license='Apache-2.0',
     entry_points={
         'dsm.verbs': [
             'run = dsm_bringup.verbs:RunVerb',
             'analyze = dsm_bringup.verbs:AnalyzeVerb',
             'check-driver = dsm_bringup.check_driver:CheckDriverVerb',
+            'sweep = dsm_bringup.sweep.verb:SweepVerb',
         ],
     },
 )

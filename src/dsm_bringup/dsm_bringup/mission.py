@@ -262,7 +262,8 @@ def _configured(files: list[Path], node: str, name: str) -> Any:
     return value
 
 
-def _overrides_file(plan: MissionPlan, directory: Path) -> Path:
+def overrides_file(plan: MissionPlan, directory: Path) -> Path:
+    """The -p overrides of ``plan`` as a parameter file in ``directory``."""
     path = directory / 'overrides.yaml'
     data = {node: {'ros__parameters': values} for node, values in plan.overrides.items()
             if values}
@@ -428,8 +429,10 @@ def _spin_until_signal(executor: Any, rclpy: Any, time_limit: float | None) -> i
     being written half-done."""
     deadline = None if time_limit is None else time.monotonic() + time_limit
     stop: list[int] = []
+    # off the main thread (a case of `dsm sweep` on a Dask worker) signals are the host's
+    on_main = threading.current_thread() is threading.main_thread()
     previous = {signum: signal.signal(signum, lambda s, _frame: stop.append(s))
-                for signum in (signal.SIGINT, signal.SIGTERM)}
+                for signum in (signal.SIGINT, signal.SIGTERM) if on_main}
     try:
         while rclpy.ok() and not stop and (deadline is None or time.monotonic() < deadline):
             executor.spin_once(timeout_sec=0.1)
@@ -524,7 +527,7 @@ def run_mission(args: argparse.Namespace) -> int:
           f'{transport}, bag {plan.out}', file=sys.stderr)
     progress = Progress(plan.duration, args.quiet)
     with tempfile.TemporaryDirectory(prefix='dsm_run_') as tmp:
-        params = [*plan.config_files, _overrides_file(plan, Path(tmp))]
+        params = [*plan.config_files, overrides_file(plan, Path(tmp))]
         try:
             if plan.inprocess:
                 status = run_inprocess(plan, params, progress)

@@ -1,0 +1,116 @@
+"""Running the cases of a study on Dask distributed: a LocalCluster on this machine (one
+single-threaded worker process per core, on 127.0.0.1 only), or an existing cluster.
+
+Cases are submitted once each; the table is written as they finish. A worker that dies takes
+its case to another worker: on the LocalCluster once (``allowed-failures`` 1), on an existing
+cluster as often as its scheduler allows; a case lost that way is recorded as failed.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import sys
+import time
+from collections.abc import Iterator
+from dataclasses import dataclass
+from pathlib import Path
+
+from dsm_bringup.sweep.case import CaseResult, CaseSpec, case_key, code_version, run_case
+from dsm_bringup.sweep.design import study_cases
+from dsm_bringup.sweep.study import Study
+from dsm_bringup.sweep.table import ResultsTable
+
+LOOPBACK = '127.0.0.1'
+SINGLE_THREADED = ('OMP_NUM_THREADS', 'OPENBLAS_NUM_THREADS', 'MKL_NUM_THREADS')
+KEY_PREFIX = 'dsm-case-'
+
+
+def case_specs(study: Study, out: Path, keep_bags: bool) -> list[CaseSpec]:
+    """The study's cases as the workers get them."""
+    version = code_version()
+    config = tuple((path.name, path.read_text()) for path in study.config_files)
+    specs = []
+    for case in study_cases(study):
+        parameters = {**study.parameters, **case.factors}
+        key = case_key(parameters, study.duration, case.repeat, config, version)
+        bag = str((out / 'bags' / key).resolve()) if keep_bags else None
+        specs.append(CaseSpec(key, case.index, case.repeat, case.factors, parameters,
+                              study.duration, config, version, bag))
+    return specs
+
+
+@contextlib.contextmanager
+def dask_client(scheduler: str | None, workers: int | None) -> Iterator[object]:
+    """A client of the cluster at ``scheduler``, or of a new LocalCluster on loopback."""
+    import dask
+    from distributed import Client, LocalCluster
+
+    if scheduler is not None:
+        with Client(scheduler) as client:
+            yield client
+        return
+    env = {name: os.environ.get(name, '1') for name in SINGLE_THREADED}
+    with dask.config.set({'distributed.scheduler.allowed-failures': 1}), \
+            LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1,
+                         processes=True, host=LOOPBACK, dashboard_address=None,
+                         env=env) as cluster, Client(cluster) as client:
+        yield client
+
+
+@dataclass
+class SweepProgress:
+    """One line of cases done, failed and the time left (a line per case off a terminal)."""
+
+    total: int
+    skipped: int
+    quiet: bool
+    done: int = 0
+    failed: int = 0
+    start: float = 0.0
+
+    def __post_init__(self) -> None:
+        self.start = time.monotonic()
+        self.tty = sys.stderr.isatty()
+
+    def update(self, result: CaseResult) -> None:
+        self.done += 1
+        self.failed += result.status != 'ok'
+        if self.quiet:
+            return
+        finished = self.skipped + self.done
+        elapsed = time.monotonic() - self.start
+        left = (self.total - finished) * elapsed / self.done
+        bar = '#' * int(30 * finished / max(self.total, 1))
+        text = (f'[{bar:30s}] {finished}/{self.total} cases, {self.failed} not ok, '
+                f'ETA {left:.0f} s')
+        if self.tty:
+            print(f'\r{text}', end='' if finished < self.total else '\n', file=sys.stderr,
+                  flush=True)
+        else:
+            print(f'{text} (case {result.index}: {result.status}, {result.wall_s:.1f} s)',
+                  file=sys.stderr, flush=True)
+
+
+def run_cases(client: object, specs: list[CaseSpec], table: ResultsTable,
+              progress: SweepProgress) -> None:
+    """Submit the cases the table has no result of, record each as it finishes."""
+    from distributed import as_completed
+
+    keys = [spec.key for spec in specs]
+    todo = {KEY_PREFIX + spec.key: spec for spec in specs if not table.done(spec.key)}
+    futures = [client.submit(run_case, spec, key=key, pure=False)
+               for key, spec in todo.items()]
+    try:
+        for future in as_completed(futures):
+            spec = todo[future.key]
+            try:
+                result = future.result()
+            except Exception as exc:  # the case's workers died: KilledWorker
+                result = CaseResult(spec.key, spec.index, spec.repeat, spec.factors, 'failed',
+                                    f'{type(exc).__name__}: {exc}', 0.0, '')
+            table.add(result)
+            table.write_csv(keys)
+            progress.update(result)
+    finally:
+        client.cancel(futures)
