@@ -31,7 +31,7 @@ factors:
   sim.sediment.K_r: [0.25, 0.3, 0.35, -1.0]
 duration: 5.0
 """
-RUN_COLUMNS = ('wall_s', 'worker')
+RUN_COLUMNS = ('wall_s', 'worker', 'started')
 
 
 def env() -> dict[str, str]:

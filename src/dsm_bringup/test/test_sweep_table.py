@@ -20,7 +20,7 @@ FACTORS = ('sim.sediment.K_r', 'sim.riser.modules.arc_position')
 
 def result(k: int, status: str = 'ok', **metrics: float) -> CaseResult:
     return CaseResult(f'key{k}', k, 0, {FACTORS[0]: 0.1 * k, FACTORS[1]: [170.0 + k, 190.0]},
-                      status, '' if status == 'ok' else 'why', 1.5, 'host:1',
+                      status, '' if status == 'ok' else 'why', 1.5, 'host:1', 1e9 + k,
                       {'tracking.e_abs_max_m': 0.5 + k, **metrics})
 
 
@@ -103,7 +103,7 @@ def test_the_pictures_follow_the_design(tmp_path: Path, factors: str, design: st
     study = load_study(path)
     from dsm_bringup.sweep.design import study_cases
 
-    rows = [CaseResult(f'k{c.index}', c.index, 0, c.factors, 'ok', '', 1.0, '',
+    rows = [CaseResult(f'k{c.index}', c.index, 0, c.factors, 'ok', '', 1.0, '', 0.0,
                        {'tracking.e_abs_max_m': float(c.index)}) for c in study_cases(study)]
     paths = write_plots(study, rows, tmp_path / 'plots')
     assert [p.name for p in paths] == expected

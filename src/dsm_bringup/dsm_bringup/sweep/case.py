@@ -57,6 +57,7 @@ class CaseResult:
     message: str
     wall_s: float
     worker: str
+    started: float  # Unix time the worker started the case
     metrics: dict[str, float] = field(default_factory=dict)
 
 
@@ -99,6 +100,7 @@ def run_case(spec: CaseSpec) -> CaseResult:
     """Run one case; every failure is a result (status failed, with the message)."""
     os.environ['DSM_RUNTIME'] = 'builtin'  # in-process, whatever ROS this machine has
     worker = f'{socket.gethostname()}:{os.getpid()}'
+    started = time.time()
     start = time.perf_counter()
     log = io.StringIO()
     status, message, metrics = 'failed', '', {}
@@ -114,7 +116,7 @@ def run_case(spec: CaseSpec) -> CaseResult:
         tail = log.getvalue().strip().splitlines()[-LOG_TAIL_LINES:]
         message = ' | '.join([f'{type(exc).__name__}: {exc}', *tail])
     return CaseResult(spec.key, spec.index, spec.repeat, spec.factors, status, message,
-                      time.perf_counter() - start, worker, metrics)
+                      time.perf_counter() - start, worker, started, metrics)
 
 
 def _mission(spec: CaseSpec) -> tuple[str, str, dict[str, float]]:

@@ -108,7 +108,7 @@ def run_cases(client: object, specs: list[CaseSpec], table: ResultsTable,
                 result = future.result()
             except Exception as exc:  # the case's workers died: KilledWorker
                 result = CaseResult(spec.key, spec.index, spec.repeat, spec.factors, 'failed',
-                                    f'{type(exc).__name__}: {exc}', 0.0, '')
+                                    f'{type(exc).__name__}: {exc}', 0.0, '', time.time())
             table.add(result)
             table.write_csv(keys)
             progress.update(result)

@@ -24,7 +24,7 @@ LOG = 'cases.jsonl'
 CSV = 'results.csv'
 DONE = ('ok', 'diverged')  # deterministic outcomes; a failed case is run again on a rerun
 FIXED_COLUMNS = ('case', 'repeat', 'key')
-RUN_COLUMNS = ('status', 'message', 'wall_s', 'worker')
+RUN_COLUMNS = ('status', 'message', 'wall_s', 'worker', 'started')
 
 
 def _cell(value: Any) -> Any:
@@ -81,6 +81,6 @@ class ResultsTable:
                 writer.writerow([
                     r.index, r.repeat, r.key, *(_cell(r.factors.get(n)) for n in self.factors),
                     *(_cell(r.metrics.get(m, math.nan)) for m in metrics),
-                    r.status, r.message, f'{r.wall_s:.3f}', r.worker])
+                    r.status, r.message, f'{r.wall_s:.3f}', r.worker, f'{r.started:.3f}'])
         os.replace(partial, path)
         return path
