@@ -44,6 +44,7 @@ SCRIPTS: dict[str, tuple[list[str], list[str]]] = {
     'bench_vehicle': ([], ['--repeats', '2', '--steps', '500', '--run-repeats', '1']),
     'bench_riser': ([], ['--repeats', '1', '--duration', '20', '--scaling-steps', '20']),
     'bench_control': ([], ['--repeats', '2', '--steps', '500']),
+    'bench_sweep': ([], ['--cases', '4', '--duration', '10']),
 }
 MISSION = 'mission'
 QUICK_DURATION = 10.0
