@@ -100,7 +100,53 @@ CLI_CASES = [
     ('directory-not-a-bag', ('bag', 'info', '{tmp}'), "'{tmp}' is not a rosbag2 bag"),
     ('missing-launch-file', ('launch', '{tmp}/missing.launch.yaml'),
      "launch file '{tmp}/missing.launch.yaml' does not exist"),
+    ('sweep-missing-study', ('sweep', '{tmp}/nosuch.yaml'),
+     "study file '{tmp}/nosuch.yaml' does not exist"),
+    ('sweep-malformed-study', ('sweep', '{tmp}/malformed.yaml'),
+     "malformed YAML in study file '{tmp}/malformed.yaml' line 2"),
+    ('sweep-unknown-field', ('sweep', '{tmp}/study-unknown-field.yaml'),
+     'study-unknown-field.yaml: repeat: unknown field (fields: name, config, '),
+    ('sweep-no-factors', ('sweep', '{tmp}/study-no-factors.yaml'),
+     'study-no-factors.yaml: factors: expected a mapping NODE.PARAM: values or range'),
+    ('sweep-unknown-parameter', ('sweep', '{tmp}/study-unknown-parameter.yaml'),
+     "factors.sim.sediment.K_omgea: -p 'sim.sediment.K_omgea': node 'sim' has no parameter "
+     "'sediment.K_omgea'"),
+    ('sweep-mistyped-value', ('sweep', '{tmp}/study-mistyped-value.yaml'),
+     "factors.sim.sediment.K_r: parameter 'sediment.K_r' of node 'sim' expects double"),
+    ('sweep-empty-list', ('sweep', '{tmp}/study-empty-list.yaml'),
+     'factors.sim.sediment.K_r: an empty list of values'),
+    ('sweep-empty-range', ('sweep', '{tmp}/study-empty-range.yaml'),
+     'factors.sim.sediment.K_r.range: empty range [0.4, 0.2]: LOW must be < HIGH'),
+    ('sweep-range-without-levels', ('sweep', '{tmp}/study-range-without-levels.yaml'),
+     'factors.sim.sediment.K_r: a range needs levels in a grid design'),
+    ('sweep-unknown-design', ('sweep', '{tmp}/study-unknown-design.yaml'),
+     "design.type: expected one of grid, random, lhs, got 'sobol'"),
+    ('sweep-design-without-seed', ('sweep', '{tmp}/study-design-without-seed.yaml'),
+     'design.seed: expected an integer >= 0'),
+    ('sweep-zero-samples', ('sweep', '{tmp}/study-zero-samples.yaml'),
+     'design.samples: expected an integer >= 1, got 0'),
+    ('sweep-missing-duration', ('sweep', '{tmp}/study-missing-duration.yaml'),
+     'duration: expected s of mission > 0, got None'),
+    ('sweep-unknown-metric', ('sweep', '{tmp}/study-unknown-metric.yaml'),
+     "metrics: unknown metric 'tracking.nope' (metrics: duration_s, "),
 ]
+
+# the study files of the sweep rows, written as {tmp}/study-<name>.yaml
+K_R = 'factors: {sim.sediment.K_r: [0.3]}\n'
+STUDIES = {
+    'unknown-field': K_R + 'duration: 5\nrepeat: 2\n',
+    'no-factors': 'duration: 5\n',
+    'unknown-parameter': 'factors: {sim.sediment.K_omgea: [0.03]}\nduration: 5\n',
+    'mistyped-value': 'factors: {sim.sediment.K_r: [abc]}\nduration: 5\n',
+    'empty-list': 'factors: {sim.sediment.K_r: []}\nduration: 5\n',
+    'empty-range': 'factors: {sim.sediment.K_r: {range: [0.4, 0.2], levels: 3}}\nduration: 5\n',
+    'range-without-levels': 'factors: {sim.sediment.K_r: {range: [0.2, 0.4]}}\nduration: 5\n',
+    'unknown-design': K_R + 'duration: 5\ndesign: {type: sobol, samples: 4, seed: 1}\n',
+    'design-without-seed': K_R + 'duration: 5\ndesign: {type: lhs, samples: 4}\n',
+    'zero-samples': K_R + 'duration: 5\ndesign: {type: random, samples: 0, seed: 1}\n',
+    'missing-duration': K_R,
+    'unknown-metric': K_R + 'duration: 5\nmetrics: [tracking.nope]\n',
+}
 
 
 DDS_CASES = {'unknown-topic-without-type',  # looks for publishers on a DDS domain
@@ -114,6 +160,8 @@ def test_cli_bad_input_is_one_error_line(tmp_path: Path, arguments: tuple[str, .
                                          needle: str) -> None:
     (tmp_path / 'malformed.yaml').write_text('sim:\n  ros__parameters: [unclosed\n')
     (tmp_path / 'section.yaml').write_text('sim:\n  ros__parameters: 5\n')
+    for name, text in STUDIES.items():
+        (tmp_path / f'study-{name}.yaml').write_text(text)
     before = sorted(p.name for p in tmp_path.iterdir())
     def fill(text: str) -> str:
         return text.replace('{tmp}', str(tmp_path)).replace('{out}', str(tmp_path / 'bag'))

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import functools
 import hashlib
 import importlib
 import io
@@ -61,9 +62,10 @@ class CaseResult:
     metrics: dict[str, float] = field(default_factory=dict)
 
 
+@functools.cache
 def code_version() -> str:
-    """A hash of the installed source of the four packages: a case's result is a function of
-    its parameters and of this."""
+    """A hash of the installed source of the four packages, taken once per process (the code
+    it imported): a case's result is a function of its parameters and of this."""
     digest = hashlib.sha256()
     for package in PACKAGES:
         root = Path(importlib.import_module(package).__file__).parent

@@ -13,7 +13,7 @@ import os
 import sys
 import time
 from collections.abc import Iterator
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 from dsm_bringup.sweep.case import CaseResult, CaseSpec, case_key, code_version, run_case
@@ -60,30 +60,30 @@ def dask_client(scheduler: str | None, workers: int | None) -> Iterator[object]:
 
 @dataclass
 class SweepProgress:
-    """One line of cases done, failed and the time left (a line per case off a terminal)."""
+    """One line of cases done, diverged, failed and the time left (a line per case off a
+    terminal)."""
 
     total: int
     skipped: int
     quiet: bool
     done: int = 0
+    diverged: int = 0
     failed: int = 0
-    start: float = 0.0
-
-    def __post_init__(self) -> None:
-        self.start = time.monotonic()
-        self.tty = sys.stderr.isatty()
+    start: float = field(default_factory=time.monotonic)
+    tty: bool = field(default_factory=sys.stderr.isatty)
 
     def update(self, result: CaseResult) -> None:
         self.done += 1
-        self.failed += result.status != 'ok'
+        self.diverged += result.status == 'diverged'
+        self.failed += result.status == 'failed'
         if self.quiet:
             return
         finished = self.skipped + self.done
         elapsed = time.monotonic() - self.start
         left = (self.total - finished) * elapsed / self.done
         bar = '#' * int(30 * finished / max(self.total, 1))
-        text = (f'[{bar:30s}] {finished}/{self.total} cases, {self.failed} not ok, '
-                f'ETA {left:.0f} s')
+        text = (f'[{bar:30s}] {finished}/{self.total} cases, {self.diverged} diverged, '
+                f'{self.failed} failed, ETA {left:.0f} s')
         if self.tty:
             print(f'\r{text}', end='' if finished < self.total else '\n', file=sys.stderr,
                   flush=True)

@@ -141,8 +141,9 @@ def load_study(path: Path) -> Study:
 
 
 def check_study(study: Study) -> None:
-    """Build the nodes the study overrides with the fixed parameters and each factor's first
-    value: an undeclared name or a value of the wrong type is refused before any case runs."""
+    """Build the nodes the study overrides with the fixed parameters and the first case's
+    factor values: an undeclared name or a value of the wrong type is refused before any case
+    runs."""
     from dsm_bringup.sweep.design import design_points
 
     first = design_points(study)[0]
