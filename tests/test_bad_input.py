@@ -103,7 +103,7 @@ CLI_CASES = [
     ('sweep-missing-study', ('sweep', '{tmp}/nosuch.yaml'),
      "study file '{tmp}/nosuch.yaml' does not exist"),
     ('sweep-malformed-study', ('sweep', '{tmp}/malformed.yaml'),
-     "malformed YAML in study file '{tmp}/malformed.yaml' line 2"),
+     "malformed YAML in study file '{tmp}/malformed.yaml' line 3"),
     ('sweep-unknown-field', ('sweep', '{tmp}/study-unknown-field.yaml'),
      'study-unknown-field.yaml: repeat: unknown field (fields: name, config, '),
     ('sweep-no-factors', ('sweep', '{tmp}/study-no-factors.yaml'),

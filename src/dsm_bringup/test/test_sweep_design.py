@@ -84,6 +84,8 @@ duration: 5
      'design.seed: a grid design has no samples or seed'),
     ('factors: {sim.sediment.K_r: [0.2]}\nduration: 5\nconfig: [nosuch.yaml]',
      "config: config file '"),
+    ('factors: {sim.sediment.K_r: [0.2]}\nduration: 5\nmetrics: slip.abs_p95',
+     'metrics: expected a list of metric names'),
     ('- a list', 'a study file is a mapping'),
 ])
 def test_a_bad_field_is_named(tmp_path: Path, text: str, needle: str) -> None:

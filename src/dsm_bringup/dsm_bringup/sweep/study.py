@@ -130,14 +130,16 @@ def load_study(path: Path) -> Study:
     repeats = data.get('repeats', 1)
     if isinstance(repeats, bool) or not isinstance(repeats, int) or repeats < 1:
         raise fail('repeats', f'expected an integer >= 1, got {repeats!r}')
-    metrics = tuple(data.get('metrics') or DEFAULT_PLOT_METRICS)
+    metrics = data.get('metrics') or list(DEFAULT_PLOT_METRICS)
+    if not isinstance(metrics, list):
+        raise fail('metrics', f'expected a list of metric names, got {metrics!r}')
     known = metric_names()
     for metric in metrics:
         if metric not in known:
             raise fail('metrics', f"unknown metric '{metric}' (metrics: {', '.join(known)})")
     return Study(name, path, _config_files(data.get('config'), path, fail),
                  {str(k): v for k, v in parameters.items()}, factors, design,
-                 float(duration), repeats, metrics)
+                 float(duration), repeats, tuple(metrics))
 
 
 def check_study(study: Study) -> None:
