@@ -22,3 +22,17 @@ python3-cyclonedds-pip:
   ubuntu:
     pip:
       packages: [cyclonedds]
+python3-dask-pip:
+  debian:
+    pip:
+      packages: [dask]
+  ubuntu:
+    pip:
+      packages: [dask]
+python3-distributed-pip:
+  debian:
+    pip:
+      packages: [distributed]
+  ubuntu:
+    pip:
+      packages: [distributed]

@@ -31,6 +31,8 @@ MODULES = {
     'rosbags': ('rosbags', 'python3-rosbags-pip'),  # rosdep/dsm.yaml
     'mcap': ('mcap', 'python3-mcap-pip'),
     'cyclonedds': ('cyclonedds', 'python3-cyclonedds-pip'),
+    'dask': ('dask', 'python3-dask-pip'),  # rosdep/dsm.yaml (no rosdistro key)
+    'distributed': ('distributed', 'python3-distributed-pip'),
     'rclpy': (None, 'rclpy'),
     'launch': (None, 'launch'),
     'launch_ros': (None, 'launch_ros'),

@@ -18,7 +18,7 @@ setup(
     install_requires=[
         'setuptools',
         'numpy>=1.26,<3', 'matplotlib>=3.6,<4', 'PyYAML>=6.0,<7', 'scipy>=1.11,<2',
-        'dask[distributed]>=2024.1,<2027',
+        'dask>=2024.1,<2027', 'distributed>=2024.1,<2027',
         'dsm_runtime', 'dsm_sim', 'dsm_control',
     ],
     extras_require={'test': ['pytest>=8,<10']},

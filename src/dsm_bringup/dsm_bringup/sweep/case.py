@@ -95,7 +95,7 @@ def mission_arguments(config_files: list[Path], duration: float, parameters: dic
     """The `dsm run --inprocess` command line of one case."""
     return argparse.Namespace(
         config=config_files, duration=duration, out=out, inprocess=True, realtime=False,
-        vehicle='sim', param=override_arguments(parameters), remap=[])
+        vehicle='sim', param=override_arguments(parameters), remap=[], without=[], node=[])
 
 
 def run_case(spec: CaseSpec) -> CaseResult:
