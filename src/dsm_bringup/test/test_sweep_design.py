@@ -93,3 +93,14 @@ def test_a_bad_field_is_named(tmp_path: Path, text: str, needle: str) -> None:
         load_study(study_file(tmp_path, text))
     assert needle in str(error.value)
     assert '\n' not in str(error.value)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize('name', ['modules', 'current', 'soil'])
+def test_the_example_studies_pass_the_checks_against_the_nodes(name: str) -> None:
+    from dsm_bringup.mission import default_config_dir
+    from dsm_bringup.sweep.study import check_study
+
+    study = load_study(default_config_dir() / 'studies' / f'{name}.yaml')
+    check_study(study)
+    assert study_cases(study)
