@@ -29,6 +29,7 @@ class SweepVerb:
         parser.add_argument('--quiet', action='store_true', help='no progress line')
 
     def main(self, args: argparse.Namespace) -> int:
+        from dsm_bringup.sweep.case import STATUSES
         from dsm_bringup.sweep.engine import SweepProgress, case_specs, dask_client, run_cases
         from dsm_bringup.sweep.plots import write_plots
         from dsm_bringup.sweep.study import StudyError, check_study, load_study
@@ -60,7 +61,7 @@ class SweepVerb:
         if not args.no_plots:
             for path in write_plots(study, rows, out / 'plots'):
                 print(f'plot: {path}', file=sys.stderr)
-        counts = {s: sum(r.status == s for r in rows) for s in ('ok', 'diverged', 'failed')}
+        counts = {s: sum(r.status == s for r in rows) for s in STATUSES}
         print(f'{len(rows)} cases: ' + ', '.join(f'{n} {s}' for s, n in counts.items()),
               file=sys.stderr)
         return 1 if counts['failed'] else 0  # a diverged case is a result of the study
