@@ -31,6 +31,8 @@ MODULES = {
     'rosbags': ('rosbags', 'python3-rosbags-pip'),  # rosdep/dsm.yaml
     'mcap': ('mcap', 'python3-mcap-pip'),
     'cyclonedds': ('cyclonedds', 'python3-cyclonedds-pip'),
+    'PIL': ('Pillow', 'python3-pil'),
+    'foxglove': ('foxglove-sdk', 'python3-foxglove-sdk-pip'),  # rosdep/dsm.yaml
     'dask': ('dask', 'python3-dask-pip'),  # rosdep/dsm.yaml (no rosdistro key)
     'distributed': ('distributed', 'python3-distributed-pip'),
     'rclpy': (None, 'rclpy'),
