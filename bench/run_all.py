@@ -57,6 +57,7 @@ SCRIPTS: dict[str, tuple[list[str], list[str]]] = {
     'bench_riser': ([], ['--repeats', '1', '--duration', '20', '--scaling-steps', '20']),
     'bench_control': ([], ['--repeats', '2', '--steps', '500']),
     'bench_compile': ([], ['--repeats', '1']),
+    'bench_sweep': ([], ['--cases', '4', '--duration', '10']),
 }
 MISSION = 'mission'
 ROS_SETUP = Path('/opt/ros/jazzy/env.sh')

@@ -34,6 +34,8 @@ MODULES = {
     'cyclonedds': ('cyclonedds', 'python3-cyclonedds-pip'),
     'PIL': ('Pillow', 'python3-pil'),
     'foxglove': ('foxglove-sdk', 'python3-foxglove-sdk-pip'),  # rosdep/dsm.yaml
+    'dask': ('dask', 'python3-dask-pip'),  # rosdep/dsm.yaml (no rosdistro key)
+    'distributed': ('distributed', 'python3-distributed-pip'),
     'rclpy': (None, 'rclpy'),
     'launch': (None, 'launch'),
     'launch_ros': (None, 'launch_ros'),

@@ -3,7 +3,7 @@
 <package format="3">
   <name>dsm_bringup</name>
   <version>0.1.0</version>
-  <description>The coordinated mining mission: launch of the node graph, parameter files, `dsm run` and the bag analysis `dsm analyze`.</description>
+  <description>The coordinated mining mission: launch of the node graph, parameter files, `dsm run`, the bag analysis `dsm analyze` and the parameter studies `dsm sweep`.</description>
   <maintainer email="dsm@example.org">DSM simulator maintainers</maintainer>
   <license>Apache-2.0</license>
 
@@ -26,6 +26,9 @@
   <exec_depend>python3-pil</exec_depend>
   <exec_depend>ffmpeg</exec_depend>
   <exec_depend>python3-foxglove-sdk-pip</exec_depend>
+  <exec_depend>python3-scipy</exec_depend>
+  <exec_depend>python3-dask-pip</exec_depend>
+  <exec_depend>python3-distributed-pip</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-websockets</test_depend>

@@ -14,12 +14,14 @@ setup(
         ('share/' + package_name + '/launch', glob('launch/*.launch.py')),
         ('share/' + package_name + '/config', glob('config/*.yaml')),
         ('share/' + package_name + '/config/foxglove', glob('config/foxglove/*.json')),
+        ('share/' + package_name + '/config/studies', glob('config/studies/*.yaml')),
     ],
     python_requires='>=3.10',
     install_requires=[
         'setuptools',
         'numpy>=1.26,<3', 'matplotlib>=3.6,<4', 'Pillow>=9.1,<14', 'PyYAML>=6.0,<7',
-        'foxglove-sdk>=0.30,<0.31',
+        'scipy>=1.11,<2', 'foxglove-sdk>=0.30,<0.31', 'dask>=2024.1,<2027',
+        'distributed>=2024.1,<2027',
         'dsm_runtime', 'dsm_sim', 'dsm_control',
     ],
     extras_require={'test': ['pytest>=8,<10', 'websockets>=13,<18']},
@@ -27,13 +29,15 @@ setup(
     maintainer='DSM simulator maintainers',
     maintainer_email='dsm@example.org',
     description='The coordinated mining mission: launch of the node graph, parameter files, '
-                '`dsm run` and the bag analysis `dsm analyze`.',
+                '`dsm run`, the bag analysis `dsm analyze` and the parameter studies '
+                '`dsm sweep`.',
     license='Apache-2.0',
     entry_points={
         'dsm.verbs': [
             'run = dsm_bringup.verbs:RunVerb',
             'analyze = dsm_bringup.verbs:AnalyzeVerb',
             'check-driver = dsm_bringup.check_driver:CheckDriverVerb',
+            'sweep = dsm_bringup.sweep.verb:SweepVerb',
         ],
     },
 )
