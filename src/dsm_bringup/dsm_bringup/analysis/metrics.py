@@ -2,7 +2,8 @@
 
 Pure numpy: the series come from :mod:`dsm_bringup.analysis.series`, which reads them out of
 a bag. Forces are in the vehicle frame (x longitudinal, y lateral, z vertical) and reported
-as means of the component's magnitude, the way the paper reads its Fig. 18.
+as means of the component's magnitude, the way the paper reads its Fig. 18, and as the 95th
+percentile of the magnitude after the first ``SETTLE_WINDOW_S`` (how steady the pull is).
 """
 
 from __future__ import annotations
@@ -17,6 +18,8 @@ SEGMENT_ARC = 1
 
 INITIAL_WINDOW_S = 50.0
 FINAL_WINDOW_S = 300.0
+SETTLE_WINDOW_S = 100.0
+SEABED_Z = -1000.0  # m, the seabed of the world frame (README: z = 0 at the surface)
 
 
 @dataclass
@@ -41,6 +44,8 @@ class MissionSeries:
     vessel_xy: np.ndarray
     t_wrench: np.ndarray
     force_body: np.ndarray  # (n, 3)
+    t_hose: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    hose_lowest_z: np.ndarray = field(default_factory=lambda: np.zeros(0))  # sag bend, m
     events: list[dict[str, Any]] = field(default_factory=list)
     bag_warnings: list[str] = field(default_factory=list)  # e.g. a truncated, partial bag
 
@@ -95,11 +100,38 @@ def buffer_metrics(s: MissionSeries) -> dict[str, float]:
     return {'offset_max_m': float(np.max(offset))}
 
 
-def riser_metrics(s: MissionSeries) -> dict[str, float]:
-    """Riser deflection, top tension and the riser force on the vehicle (Fig. 18)."""
+def sag_lowest_z(line: np.ndarray, buffer: np.ndarray, modules: np.ndarray) -> float:
+    """Depth (z, m) of the lowest riser joint between the buffer and the buoyancy module
+    farthest along the hose: the sag bend the modules hold off the seabed. ``line`` (n, 3) is
+    the riser from the vessel to the vehicle, ``buffer`` (3,) the buffer centre, ``modules``
+    (m, 3) the module centres; the hose beyond the last module is the tow span, which ends at
+    the vehicle's tow point on the seabed by design."""
+    start = int(np.argmin(np.linalg.norm(line - buffer, axis=1)))
+    if modules.size:
+        stop = max(int(np.argmin(np.linalg.norm(line - m, axis=1))) for m in modules)
+    else:
+        stop = len(line) - 1
+    return float(np.min(line[start:stop + 1, 2]))
+
+
+def vessel_metrics(s: MissionSeries) -> dict[str, float]:
+    """Largest horizontal vessel speed, from successive positions."""
+    if s.t_vessel.size < 2:
+        return {'speed_max_mps': float('nan')}
+    dt = np.diff(s.t_vessel)
+    step = np.hypot(*np.diff(s.vessel_xy, axis=0).T)
+    moving = dt > 0.0
+    return {'speed_max_mps': float(np.max(step[moving] / dt[moving])) if moving.any()
+            else float('nan')}
+
+
+def riser_metrics(s: MissionSeries, seabed_z: float = SEABED_Z) -> dict[str, float]:
+    """Riser deflection, top tension, the riser force on the vehicle (Fig. 18) and the
+    clearance of the hose's sag bend above the seabed."""
     t_end = float(s.t_wrench[-1]) if s.t_wrench.size else float('nan')
     t_start = float(s.t_wrench[0]) if s.t_wrench.size else float('nan')
     f = np.abs(s.force_body)
+    settled = f[s.t_wrench >= t_start + SETTLE_WINDOW_S] if f.size else f
     return {
         'rigid_angle_max_deg': (
             float(np.degrees(np.max(s.rigid_angle))) if s.rigid_angle.size else float('nan')
@@ -114,7 +146,16 @@ def riser_metrics(s: MissionSeries) -> dict[str, float]:
         'vehicle_force_y_final_N': _window_mean(
             s.t_wrench, f[:, 1], t_end - FINAL_WINDOW_S, t_end
         ),
+        'vehicle_force_x_p95_N': (
+            float(np.percentile(settled[:, 0], 95)) if settled.size else float('nan')
+        ),
+        'vehicle_force_y_p95_N': (
+            float(np.percentile(settled[:, 1], 95)) if settled.size else float('nan')
+        ),
         'top_tension_max_N': float(np.max(s.top_tension)) if s.top_tension.size else float('nan'),
+        'hose_clearance_min_m': (
+            float(np.min(s.hose_lowest_z) - seabed_z) if s.hose_lowest_z.size else float('nan')
+        ),
     }
 
 
@@ -127,6 +168,7 @@ def mission_metrics(s: MissionSeries, run: dict[str, Any]) -> dict[str, Any]:
         'slip': slip_metrics(s),
         'buffer': buffer_metrics(s),
         'riser': riser_metrics(s),
+        'vessel': vessel_metrics(s),
         'run': run,
         'events': s.events,
     }

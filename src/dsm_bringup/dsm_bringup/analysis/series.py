@@ -8,7 +8,7 @@ from typing import Any
 
 import numpy as np
 
-from dsm_bringup.analysis.metrics import MissionSeries
+from dsm_bringup.analysis.metrics import MissionSeries, sag_lowest_z
 from dsm_runtime.bag import BagReader
 from dsm_runtime.messages import deserialize
 
@@ -21,6 +21,7 @@ TOPICS = {
     'vessel': '/vessel/odom',
     'wrench': '/riser/vehicle_wrench',
     'events': '/sim/events',
+    'markers': '/riser/markers',
 }
 
 
@@ -30,6 +31,21 @@ def _stamp(msg: Any) -> float:
 
 def _xyz(p: Any) -> tuple[float, float, float]:
     return (p.x, p.y, p.z)
+
+
+def _sag_from_markers(msg: Any) -> float | None:
+    """Lowest z of the hose's sag bend from a ``/riser/markers`` array (riser line, buffer box,
+    module spheres), or None when the array lacks the line or the buffer."""
+    by_ns: dict[str, list[Any]] = defaultdict(list)
+    for marker in msg.markers:
+        by_ns[marker.ns].append(marker)
+    if not by_ns.get('riser') or not by_ns.get('buffer') or not by_ns['riser'][0].points:
+        return None
+    line = np.array([_xyz(p) for p in by_ns['riser'][0].points], dtype=float)
+    buffer = np.array(_xyz(by_ns['buffer'][0].pose.position), dtype=float)
+    modules = np.array([_xyz(m.pose.position) for m in by_ns.get('buoyancy_modules', [])],
+                       dtype=float).reshape(-1, 3)
+    return sag_lowest_z(line, buffer, modules)
 
 
 class _Columns:
@@ -88,6 +104,10 @@ def read_series(bag: Path) -> tuple[MissionSeries, dict[str, Any]]:
         elif name == 'wrench':
             f = msg.wrench.force
             c.add(t=_stamp(msg), force=_xyz(f))
+        elif name == 'markers':
+            lowest = _sag_from_markers(msg)
+            if lowest is not None:
+                c.add(t=_stamp(msg.markers[0]), lowest=lowest)
         elif name == 'events':
             c.add(event={'t': _stamp(msg), 'level': int(msg.level), 'source': msg.source,
                          'code': msg.code, 'text': msg.text})
@@ -114,6 +134,8 @@ def read_series(bag: Path) -> tuple[MissionSeries, dict[str, Any]]:
         vessel_xy=cols['vessel'].array('xy', 2),
         t_wrench=cols['wrench'].array('t'),
         force_body=cols['wrench'].array('force', 3),
+        t_hose=cols['markers'].array('t'),
+        hose_lowest_z=cols['markers'].array('lowest'),
         events=cols['events'].rows.get('event', []),
         bag_warnings=list(reader.warnings),
     )
