@@ -1,9 +1,13 @@
-"""Cost of one controller step (tracking error + fuzzy speed + fuzzy-adaptive PID ratio).
+"""Cost of one controller step (tracking error + fuzzy speed + fuzzy-adaptive PID ratio) and
+of one vessel-planner re-plan.
 
 Runs the closed loop on the kinematic vehicle along the default key-hole path, timing only
-the controller step, for full Mamdani inference and for the precomputed surfaces; prints
-median and p90 per step (microseconds) and the spread of the per-repeat medians, then the
-differences between surface and full inference (random inputs, and a closed-loop run).
+the controller step, for full Mamdani inference, for the precomputed surfaces and for the
+enhanced controller mode (curvature feed-forward); prints median and p90 per step
+(microseconds) and the spread of the per-repeat medians, then the differences between
+surface and full inference (random inputs, and a closed-loop run), then the cost of the
+planner's look-ahead goal (hose-force plan of config/control.yaml's defaults) at every
+re-plan along the path.
 
     .venv/bin/python bench/bench_control.py [--repeats 5] [--steps 3000]
 """
@@ -18,18 +22,28 @@ from figures import figure, print_figures
 
 from dsm_control.kinematic import KinematicTrackedVehicle, KinematicVehicleState
 from dsm_control.path import KeyholePath, PathParams
-from dsm_control.ratio import FuzzyAdaptivePidRatioController, RatioControllerParams
+from dsm_control.ratio import (
+    CurvatureFeedforwardRatioController,
+    FuzzyAdaptivePidRatioController,
+    RatioControllerParams,
+)
 from dsm_control.speed import FuzzySpeedController, SpeedControllerParams
 from dsm_control.tracking import PathTracker
+from dsm_control.vessel_planner import VesselFollowPlanner, VesselPlannerParams
 
 DT = 0.1
 
 
-def time_steps(use_surface: bool, steps: int, seed: int) -> np.ndarray:
+def time_steps(use_surface: bool, steps: int, seed: int, enhanced: bool = False) -> np.ndarray:
     path = KeyholePath.from_params(PathParams())
     tracker = PathTracker(path)
     speed_ctl = FuzzySpeedController(SpeedControllerParams(use_surface=use_surface))
-    ratio_ctl = FuzzyAdaptivePidRatioController(RatioControllerParams(use_surface=use_surface))
+    if enhanced:
+        ratio_ctl = CurvatureFeedforwardRatioController(
+            RatioControllerParams(controller_mode="enhanced"))
+    else:
+        ratio_ctl = FuzzyAdaptivePidRatioController(
+            RatioControllerParams(use_surface=use_surface))
     vehicle = KinematicTrackedVehicle(state=KinematicVehicleState(y=-0.5, yaw=0.1))
     rng = np.random.default_rng(seed)
     out = np.empty(steps)
@@ -39,12 +53,32 @@ def time_steps(use_surface: bool, steps: int, seed: int) -> np.ndarray:
         start = clock()
         err = tracker.update(st.x, st.y, st.yaw)
         speed = speed_ctl.compute(err.e, err.alpha)
-        ratio = ratio_ctl.update(err.e, err.alpha, DT, err.nominal_ratio)
+        if enhanced:
+            ratio = ratio_ctl.update(err.e, err.alpha, DT, speed, err.radius)
+        else:
+            ratio = ratio_ctl.update(err.e, err.alpha, DT, err.nominal_ratio)
         left, right = ratio_ctl.track_speeds(speed, ratio)
         out[k] = (clock() - start) * 1e-3
         slip = rng.uniform(0.05, 0.15, 2)
         vehicle.step(left, right, DT, slip[0], slip[1], 0.002 * rng.standard_normal())
     return out
+
+
+def time_replans(stride: int = 10) -> np.ndarray:
+    """Milliseconds per look-ahead goal of the default planner, the vehicle on the path and
+    the buffer 70 m to its right, at every ``stride``-th 5 m station."""
+    path = KeyholePath.from_params(PathParams())
+    points = path.sample(1.0)
+    planner = VesselFollowPlanner(VesselPlannerParams())
+    planner.set_path(points)
+    out = []
+    clock = time.perf_counter_ns
+    for k in range(0, len(points) - 1, 5 * stride):
+        x, y = points[k]
+        start = clock()
+        planner._plan((float(x), float(y)), (float(x), float(y) - 70.0))
+        out.append((clock() - start) * 1e-6)
+    return np.array(out)
 
 
 def surface_errors(points: int) -> None:
@@ -90,14 +124,24 @@ def main() -> None:
     args = parser.parse_args()
     print(f"controller step, {args.repeats} repeats x {args.steps} steps (us per step)")
     figures = {}
-    for label, use_surface in (("full inference", False), ("precomputed surface", True)):
-        runs = [time_steps(use_surface, args.steps, seed) for seed in range(args.repeats)]
+    for label, use_surface, enhanced in (("full inference", False, False),
+                                         ("precomputed surface", True, False),
+                                         ("enhanced mode", True, True)):
+        runs = [time_steps(use_surface, args.steps, seed, enhanced)
+                for seed in range(args.repeats)]
         every = np.concatenate(runs)
         medians = [np.median(r) for r in runs]
         print(f"  {label:20s} median {np.median(every):7.1f}  p90 {np.percentile(every, 90):7.1f}"
               f"  repeat medians {min(medians):.1f}..{max(medians):.1f}")
-        key = 'surface' if use_surface else 'full'
+        key = 'enhanced' if enhanced else 'surface' if use_surface else 'full'
         figures[f'controller_step_{key}'] = figure(medians, 'us', float(np.median(every)))
+    replans = [time_replans() for _ in range(args.repeats)]
+    every = np.concatenate(replans)
+    print(f"vessel planner re-plan (hose force), {every.size} goals: median "
+          f"{np.median(every):.1f} ms, p90 {np.percentile(every, 90):.1f} ms, "
+          f"max {every.max():.1f} ms")
+    figures['planner_replan'] = figure([np.median(r) for r in replans], 'ms',
+                                       float(np.median(every)))
     surface_errors(20000)
     print_figures(figures)
 

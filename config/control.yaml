@@ -53,6 +53,14 @@ ratio_controller:
     n_points: 101
     use_surface: true
     surface_resolution: 361
+    # paper: the fuzzy-adaptive PID above (the reproduction); enhanced: the path curvature
+    # fed forward as the yaw rate V/R plus state feedback on (e, alpha) and a slow integral
+    # of e, turned into the ratio by eqs. 11-12 (doc/control.md, enhanced controller)
+    controller_mode: paper
+    enhanced_lateral_gain: 1.0     # k_e, 1/m^2: with k_a, e'' + V k_a e' + V^2 k_e e = 0,
+    enhanced_heading_gain: 2.0     # k_a, 1/m:   0.5 rad/s at damping 1.0 for V = 0.5 m/s
+    enhanced_integral_gain: 0.05   # k_i, 1/(m^2 s): the yaw bias of unequal track slip
+    enhanced_integral_limit: 0.2   # 1/m, bound of k_i |int e dt| (anti-windup)
 
 vessel_planner:
   ros__parameters:

@@ -33,6 +33,8 @@ from dsm_control.validation import (
     from_mapping,
 )
 
+CONTROLLER_MODES = ("paper", "enhanced")
+
 # Gain-tuning tables (reference/PARAMETERS.md): rows error NB..PB, columns error rate NB..PB.
 DELTA_KP_TABLE: tuple[tuple[str, ...], ...] = (
     ("PB", "PB", "PM", "PM", "PS", "ZO", "ZO"),
@@ -75,7 +77,11 @@ class RatioControllerParams:
     delta_i_limit: |delta_i| bound. min_turn_radius: tightest commanded turn, m; bounds i to
     [1/i_max, i_max], i_max = (Rmin + B/2) / (Rmin - B/2). track_gauge: B, m.
     max_track_speed: eq. 12 saturation, m/s. n_points, use_surface, surface_resolution: as
-    for the speed controller.
+    for the speed controller. controller_mode: 'paper' (this fuzzy-adaptive PID, the
+    reproduction) or 'enhanced' (``CurvatureFeedforwardRatioController``, whose gains are
+    enhanced_lateral_gain k_e (1/m^2), enhanced_heading_gain k_a (1/m),
+    enhanced_integral_gain k_i (1/(m^2 s)) and enhanced_integral_limit, the bound of
+    k_i |int(e) dt| (1/m)).
     """
 
     e_range: float = 1.0
@@ -98,8 +104,18 @@ class RatioControllerParams:
     n_points: int = 101
     use_surface: bool = True
     surface_resolution: int = 361
+    controller_mode: str = "paper"
+    enhanced_lateral_gain: float = 1.0
+    enhanced_heading_gain: float = 2.0
+    enhanced_integral_gain: float = 0.05
+    enhanced_integral_limit: float = 0.2
 
     def __post_init__(self) -> None:
+        check_choice("controller_mode", self.controller_mode, CONTROLLER_MODES)
+        for name in ("enhanced_lateral_gain", "enhanced_heading_gain"):
+            check(name, getattr(self, name), above(0.0))
+        for name in ("enhanced_integral_gain", "enhanced_integral_limit"):
+            check(name, getattr(self, name), above(0.0, inclusive=True))
         for name in ("e_range", "alpha_range", "output_gain", "max_track_speed",
                      "delta_i_limit", "track_gauge", "dkp_range", "dki_range", "dkd_range"):
             check(name, getattr(self, name), above(0.0))
@@ -201,6 +217,66 @@ class FuzzyAdaptivePidRatioController:
             self.integral = integral
         self.delta_i = ratio - i0
         return ratio
+
+    def track_speeds(self, speed: float, ratio: float) -> tuple[float, float]:
+        """(V_l, V_r) of eq. 12 with this controller's track speed limit."""
+        return track_speeds(speed, ratio, self.params.max_track_speed)
+
+
+def ratio_for_yaw_rate(speed: float, yaw_rate: float, track_gauge: float) -> float:
+    """Speed ratio i = V_r / V_l that turns at ``yaw_rate`` at ``speed`` without slip: with
+    V_r - V_l = omega B and V_r + V_l = 2 V (eqs. 11-12), i = (V + omega B/2) / (V - omega B/2)."""
+    half = 0.5 * yaw_rate * track_gauge
+    return (speed + half) / (speed - half)
+
+
+class CurvatureFeedforwardRatioController:
+    """Enhanced mode: the path's curvature fed forward as the yaw rate V kappa, and a
+    state-feedback correction on (e, alpha) with a slow integral of e for the yaw bias of
+    unequal track slip; the yaw rate becomes the ratio by eqs. 11-12.
+
+    omega = V (kappa - k_e e - k_a sin(alpha) - k_i int(e) dt), kappa = 1/R of the segment
+    (0 on lines). Linearised (de/dt = V alpha, d(alpha)/dt = omega - V kappa) the error obeys
+    e'' + V k_a e' + V^2 k_e e = 0: at V = 0.5 m/s the defaults give 0.5 rad/s at damping
+    1.0, independent of the curvature, so a turn is tracked like a lane.
+    """
+
+    def __init__(self, params: RatioControllerParams | None = None) -> None:
+        self.params = params or RatioControllerParams(controller_mode="enhanced")
+        self.ratio_max = tracking.nominal_ratio(self.params.min_turn_radius,
+                                                self.params.track_gauge)
+        self.ratio_min = 1.0 / self.ratio_max
+        self.reset()
+
+    def reset(self) -> None:
+        """Clear the integral of e."""
+        self.integral = 0.0
+        self.yaw_rate = 0.0
+
+    def update(self, e: float, alpha: float, dt: float, speed: float, radius: float) -> float:
+        """Speed ratio for deviation ``e`` (m), heading deviation ``alpha`` (rad), step ``dt``
+        (s), speed set point ``speed`` (m/s) and the segment's signed radius (m, 0 on a
+        line)."""
+        e, alpha = check("e", e), check("alpha", alpha)
+        dt = check("dt", dt, above(0.0))
+        speed = check("speed", speed)
+        radius = check("radius", radius)
+        p = self.params
+        curvature = 0.0 if radius == 0.0 else 1.0 / radius
+        k_i = p.enhanced_integral_gain
+        if k_i > 0.0:
+            bound = p.enhanced_integral_limit / k_i
+            self.integral = min(max(self.integral + e * dt, -bound), bound)
+        correction = (p.enhanced_lateral_gain * e + p.enhanced_heading_gain * math.sin(alpha)
+                      + k_i * self.integral)
+        self.yaw_rate = speed * (curvature - correction)
+        if speed <= 0.0:
+            return 1.0
+        # the largest yaw rate with both tracks forward at the ratio bounds
+        limit = speed * 2.0 / p.track_gauge * (self.ratio_max - 1.0) / (self.ratio_max + 1.0)
+        omega = min(max(self.yaw_rate, -limit), limit)
+        ratio = ratio_for_yaw_rate(speed, omega, p.track_gauge)
+        return min(max(ratio, self.ratio_min), self.ratio_max)
 
     def track_speeds(self, speed: float, ratio: float) -> tuple[float, float]:
         """(V_l, V_r) of eq. 12 with this controller's track speed limit."""

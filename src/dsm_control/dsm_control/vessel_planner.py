@@ -33,7 +33,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.optimize import minimize
 
-from dsm_control.validation import ParameterError, above, check, from_mapping
+from dsm_control.validation import ParameterError, above, check, check_choice, from_mapping
 
 # sample spacing of the path window the look-ahead goal is placed for, m
 _WINDOW_SPACING = 5.0
@@ -42,6 +42,68 @@ _SEARCH_BEHIND, _SEARCH_AHEAD = 4, 12
 # weight of the buffer's move against the band violations (m^2 per m^2): small, so that a
 # goal is (nearly) in the band for the whole window, and a held station is kept when it is
 _MOVE_WEIGHT = 1e-6
+# hose_force plan: the pull is measured in kN, a band violation of 1 m costs as 1 kN of pull
+_PULL_UNIT = 1000.0
+PLANS = ("span_band", "hose_force")
+
+
+class HoseForceMap:
+    """Quasi-static pull of the flexible riser on the vehicle over the buffer-vehicle offset.
+
+    ``bearing_deg`` (direction from the vehicle to the buffer, world frame, CCW from +x),
+    ``span`` (horizontal buffer-vehicle distance, m) and ``pull`` (horizontal force of the
+    hose on the vehicle towards the buffer, N) are parallel 1-D arrays: for each of at least
+    two distinct bearings, at least two spans. Between bearings the pull is interpolated
+    linearly (periodically over 360 deg), along a bearing linearly in the span, extended
+    beyond the end spans with the end slopes.
+    """
+
+    def __init__(self, bearing_deg: ArrayLike, span: ArrayLike, pull: ArrayLike) -> None:
+        arrays = []
+        for name, values in (("hose_map_bearing_deg", bearing_deg), ("hose_map_span", span),
+                             ("hose_map_pull", pull)):
+            a = np.asarray(values, dtype=float)
+            if a.ndim != 1 or not np.all(np.isfinite(a)):
+                raise ParameterError(f"'{name}' must be a list of finite numbers")
+            arrays.append(a)
+        b, r, f = arrays
+        if not len(b) == len(r) == len(f):
+            raise ParameterError(f"'hose_map_bearing_deg', 'hose_map_span' and "
+                                 f"'hose_map_pull' must have one length, got {len(b)}, "
+                                 f"{len(r)}, {len(f)}")
+        self.bearings = np.unique(np.mod(b, 360.0))
+        if len(self.bearings) < 2:
+            raise ParameterError("'hose_map_bearing_deg' must hold at least two bearings")
+        self._rows: list[tuple[NDArray[np.float64], NDArray[np.float64]]] = []
+        for bearing in self.bearings:
+            mask = np.mod(b, 360.0) == bearing
+            order = np.argsort(r[mask])
+            spans, pulls = r[mask][order], f[mask][order]
+            if len(spans) < 2 or np.any(np.diff(spans) <= 0.0) or spans[0] <= 0.0:
+                raise ParameterError(f"'hose_map_span' must hold two or more distinct "
+                                     f"positive spans at bearing {bearing:g} deg")
+            self._rows.append((spans, pulls))
+
+    def _along(self, k: int, r: NDArray[np.float64]) -> NDArray[np.float64]:
+        spans, pulls = self._rows[k]
+        inside = np.interp(r, spans, pulls)
+        low = pulls[0] + (r - spans[0]) * (pulls[1] - pulls[0]) / (spans[1] - spans[0])
+        high = pulls[-1] + (r - spans[-1]) * (pulls[-1] - pulls[-2]) / (spans[-1] - spans[-2])
+        return np.where(r < spans[0], low, np.where(r > spans[-1], high, inside))
+
+    def pull(self, offset: ArrayLike) -> NDArray[np.float64]:
+        """Pull (N, towards the buffer) for buffer-minus-vehicle offsets (n, 2), m."""
+        d = np.atleast_2d(np.asarray(offset, dtype=float))
+        r = np.hypot(d[:, 0], d[:, 1])
+        theta = np.mod(np.degrees(np.arctan2(d[:, 1], d[:, 0])), 360.0)
+        ext = np.append(self.bearings, self.bearings[0] + 360.0)
+        upper = np.clip(np.searchsorted(ext, theta, side="right"), 1, len(ext) - 1)
+        lower = upper - 1
+        weight = (theta - ext[lower]) / (ext[upper] - ext[lower])
+        rows = np.stack([self._along(k, r) for k in range(len(self.bearings))])
+        n = len(self.bearings)
+        index = np.arange(len(r))
+        return (1.0 - weight) * rows[lower % n, index] + weight * rows[upper % n, index]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -49,7 +111,10 @@ class VesselPlannerParams:
     """min_span, max_span: band of the horizontal buffer-vehicle distance, m. max_speed (m/s),
     max_acceleration (m/s^2): set point motion bounds. approach_time: time constant of closing
     on the goal, s. lookahead: metres of the vehicle's path ahead the goal is placed for (0:
-    the band rule alone); replan_period: s between look-ahead goals."""
+    the band rule alone); replan_period: s between look-ahead goals. plan: 'span_band' (the
+    look-ahead keeps the span in the band) or 'hose_force' (it keeps the hose's pull from
+    the map small, the band a penalty). hose_map_bearing_deg, hose_map_span, hose_map_pull:
+    the quasi-static force map (``HoseForceMap``; config/control.yaml gives its source)."""
 
     min_span: float = 50.0
     max_span: float = 130.0
@@ -58,6 +123,10 @@ class VesselPlannerParams:
     approach_time: float = 100.0
     lookahead: float = 250.0
     replan_period: float = 10.0
+    plan: str = "span_band"
+    hose_map_bearing_deg: tuple[float, ...] = ()
+    hose_map_span: tuple[float, ...] = ()
+    hose_map_pull: tuple[float, ...] = ()
 
     def __post_init__(self) -> None:
         for name in ("min_span", "max_span", "max_speed", "max_acceleration", "approach_time",
@@ -67,6 +136,9 @@ class VesselPlannerParams:
         if self.min_span >= self.max_span:
             raise ParameterError(
                 f"'min_span' ({self.min_span}) must be below 'max_span' ({self.max_span})")
+        check_choice("plan", self.plan, PLANS)
+        if self.plan == "hose_force":
+            HoseForceMap(self.hose_map_bearing_deg, self.hose_map_span, self.hose_map_pull)
 
     @classmethod
     def from_dict(cls, values: Mapping[str, Any]) -> VesselPlannerParams:
@@ -79,6 +151,9 @@ class VesselFollowPlanner:
 
     def __init__(self, params: VesselPlannerParams | None = None) -> None:
         self.params = params or VesselPlannerParams()
+        p = self.params
+        self.hose_map = (HoseForceMap(p.hose_map_bearing_deg, p.hose_map_span, p.hose_map_pull)
+                         if p.plan == "hose_force" else None)
         self._path: NDArray[np.float64] | None = None
         self.reset()
 
@@ -191,6 +266,8 @@ class VesselFollowPlanner:
         ahead = int(p.lookahead // _WINDOW_SPACING) + 1
         window = np.vstack([vehicle, path[self._progress:self._progress + ahead]])
         start = np.asarray(buffer, dtype=float)
+        if self.hose_map is not None:
+            return self._least_pull(window, start)
 
         def cost(b: NDArray[np.float64]) -> tuple[float, NDArray[np.float64]]:
             diff = b - window
@@ -202,6 +279,28 @@ class VesselFollowPlanner:
             return value, grad
 
         result = minimize(cost, start, jac=True, method="BFGS")
+        return float(result.x[0]), float(result.x[1])
+
+    def _least_pull(self, window: NDArray[np.float64], start: NDArray[np.float64]
+                    ) -> tuple[float, float]:
+        """Buffer goal minimising the mean square pull (kN) of the hose over the window plus
+        the mean square band violation (m), from the force map (Nelder-Mead: the map is
+        piecewise linear)."""
+        p = self.params
+        hose_map = self.hose_map
+
+        def cost(b: NDArray[np.float64]) -> float:
+            diff = b - window
+            d = np.hypot(*diff.T)
+            excess = np.maximum(d - p.max_span, 0.0) - np.maximum(p.min_span - d, 0.0)
+            pull = hose_map.pull(diff) / _PULL_UNIT
+            move = b - start
+            return (float(pull @ pull + excess @ excess) / len(window)
+                    + _MOVE_WEIGHT * float(move @ move))
+
+        result = minimize(cost, start, method="Nelder-Mead",
+                          options={"xatol": 0.1, "fatol": 1e-6, "initial_simplex":
+                                   start + np.array([[0.0, 0.0], [10.0, 0.0], [0.0, 10.0]])})
         return float(result.x[0]), float(result.x[1])
 
     @property

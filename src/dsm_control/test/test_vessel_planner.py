@@ -7,7 +7,7 @@ import pytest
 
 from dsm_control.path import KeyholePath, PathParams
 from dsm_control.validation import ParameterError
-from dsm_control.vessel_planner import VesselFollowPlanner, VesselPlannerParams
+from dsm_control.vessel_planner import HoseForceMap, VesselFollowPlanner, VesselPlannerParams
 
 DT = 0.5
 
@@ -169,3 +169,51 @@ def test_bad_path_is_named(points, match):
 def test_bad_look_ahead_parameters_are_named(field, value):
     with pytest.raises(ParameterError, match=f"'{field}'"):
         VesselPlannerParams(**{field: value})
+
+
+def linear_map(r0=80.0, slope=100.0, bearings=(0.0, 90.0, 180.0, 270.0), cross=0.0):
+    """A map with pull = slope (r - r0) + cross sin(bearing), sampled at 40..140 m."""
+    spans = np.arange(40.0, 141.0, 20.0)
+    b = np.repeat(bearings, len(spans))
+    r = np.tile(spans, len(bearings))
+    return b, r, slope * (r - r0) + cross * np.sin(np.radians(b))
+
+
+def test_hose_map_interpolates_along_and_between_bearings():
+    hose = HoseForceMap(*linear_map(cross=500.0))
+    # on a bearing: linear in span, extended past the ends with the end slopes
+    offsets = np.array([[70.0, 0.0], [0.0, 30.0], [-200.0, 0.0], [0.0, -100.0]])
+    expected = [100.0 * (70.0 - 80.0), 100.0 * (30.0 - 80.0) + 500.0,
+                100.0 * (200.0 - 80.0), 100.0 * (100.0 - 80.0) - 500.0]
+    np.testing.assert_allclose(hose.pull(offsets), expected, atol=1e-9)
+    # between bearings: linear in the bearing (45 deg: half of the 90 deg row's cross term)
+    d = 100.0 / math.sqrt(2.0)
+    np.testing.assert_allclose(hose.pull([[d, d], [d, -d]]), [2000.0 + 250.0, 2000.0 - 250.0],
+                               atol=1e-9)
+
+
+@pytest.mark.parametrize(("arrays", "name"), [
+    (([0.0, 0.0], [50.0, 60.0], [1.0, 2.0]), "hose_map_bearing_deg"),
+    (([0.0, 90.0, 0.0, 90.0], [50.0, 50.0, 50.0, 60.0], [1.0, 2.0, 3.0, 4.0]), "hose_map_span"),
+    (([0.0, 90.0], [50.0, 60.0], [1.0]), "hose_map_pull"),
+])
+def test_bad_hose_map_is_refused_by_name(arrays, name):
+    with pytest.raises(ParameterError, match=name):
+        VesselPlannerParams(plan="hose_force", hose_map_bearing_deg=arrays[0],
+                            hose_map_span=arrays[1], hose_map_pull=arrays[2])
+
+
+def test_unknown_plan_is_refused_by_name():
+    with pytest.raises(ParameterError, match="'plan'"):
+        VesselPlannerParams(plan="drag")
+
+
+def test_hose_force_goal_puts_the_buffer_where_the_pull_vanishes():
+    b, r, f = linear_map(r0=80.0)
+    params = VesselPlannerParams(plan="hose_force", hose_map_bearing_deg=tuple(b),
+                                 hose_map_span=tuple(r), hose_map_pull=tuple(f),
+                                 min_span=50.0, max_span=130.0)
+    planner = VesselFollowPlanner(params)
+    planner.set_path([(0.0, 0.0), (1.0, 0.0)])  # the vehicle stays at the origin
+    goal = planner._plan((0.0, 0.0), (-40.0, -10.0))
+    assert math.hypot(*goal) == pytest.approx(80.0, abs=1.0)  # the path point 1 m away

@@ -1,5 +1,8 @@
 """ratio_controller: fuzzy-adaptive PID on the speed-ratio increment, then eq. 12.
 
+``controller_mode: enhanced`` replaces the PID by the curvature feed-forward yaw-rate law
+(``CurvatureFeedforwardRatioController``); inputs and output are the same.
+
 Subscribes ``vehicle/tracking_error`` and ``vehicle/speed_setpoint``, pairs them by stamp
 (the result does not depend on arrival order), and publishes ``vehicle/track_cmd`` with
 that stamp. The PID's step is the time between consecutive stamps.
@@ -7,7 +10,11 @@ that stamp. The PID's step is the time between consecutive stamps.
 
 from __future__ import annotations
 
-from dsm_control.ratio import FuzzyAdaptivePidRatioController, RatioControllerParams
+from dsm_control.ratio import (
+    CurvatureFeedforwardRatioController,
+    FuzzyAdaptivePidRatioController,
+    RatioControllerParams,
+)
 from dsm_runtime.node_support import ExactTimeSync, declare_dataclass, run_node, stamp_ns
 from dsm_runtime.ros import msgs, rclpy
 
@@ -21,8 +28,10 @@ class RatioControllerNode(rclpy.node.Node):
 
     def __init__(self, **kwargs) -> None:
         super().__init__('ratio_controller', **kwargs)
-        self.controller = FuzzyAdaptivePidRatioController(
-            declare_dataclass(self, '', RatioControllerParams))
+        params = declare_dataclass(self, '', RatioControllerParams)
+        self.enhanced = params.controller_mode == 'enhanced'
+        self.controller = (CurvatureFeedforwardRatioController(params) if self.enhanced
+                           else FuzzyAdaptivePidRatioController(params))
         self.first_step = self.declare_parameter('first_step', 0.1).value
         self.last_stamp: int | None = None
         self.pub = self.create_publisher(TrackCommand, 'vehicle/track_cmd', 10)
@@ -47,7 +56,10 @@ class RatioControllerNode(rclpy.node.Node):
             msg.speed, msg.speed_ratio = 0.0, 1.0
         else:
             msg.speed = setpoint.speed
-            msg.speed_ratio = self.controller.update(err.e, err.alpha, dt, err.nominal_ratio)
+            msg.speed_ratio = (
+                self.controller.update(err.e, err.alpha, dt, setpoint.speed, err.radius)
+                if self.enhanced else
+                self.controller.update(err.e, err.alpha, dt, err.nominal_ratio))
         msg.left_speed, msg.right_speed = self.controller.track_speeds(msg.speed, msg.speed_ratio)
         self.pub.publish(msg)
 
