@@ -61,6 +61,8 @@ ratio_controller:
     enhanced_heading_gain: 2.0     # k_a, 1/m:   0.5 rad/s at damping 1.0 for V = 0.5 m/s
     enhanced_integral_gain: 0.05   # k_i, 1/(m^2 s): the yaw bias of unequal track slip
     enhanced_integral_limit: 0.2   # 1/m, bound of k_i |int e dt| (anti-windup)
+    enhanced_ratio_limit: 2.0      # i within [1/2, 2]: at i >= 2 the outer track spins out
+                                   #   under the riser's load (dsm_sim/doc/vehicle.md)
 
 vessel_planner:
   ros__parameters:

@@ -24,10 +24,10 @@ JSON_KEYS = (
     'slip.right_mean', 'slip.abs_p95', 'slip.abs_max', 'buffer.offset_max_m',
     'riser.rigid_angle_max_deg', 'riser.vehicle_force_z_mean_N',
     'riser.vehicle_force_x_initial_N', 'riser.vehicle_force_x_final_N',
-    'riser.vehicle_force_y_final_N', 'riser.vehicle_force_x_p95_N', 'riser.vehicle_force_y_p95_N',
-    'riser.hose_clearance_min_m', 'riser.top_tension_max_N', 'vessel.speed_max_mps', 'run.wall_s',
-    'run.rtf',
-    'run.runtime', 'run.transport',
+    'riser.vehicle_force_y_final_N', 'riser.vehicle_force_x_p95_N',
+    'riser.vehicle_force_y_p95_N', 'riser.hose_clearance_min_m',
+    'riser.hose_seabed_length_max_m', 'riser.top_tension_max_N', 'vessel.speed_max_mps',
+    'run.wall_s', 'run.rtf', 'run.runtime', 'run.transport',
 )
 
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from dsm_bringup.analysis.metrics import MissionSeries, mission_metrics, sag_lowest_z
+from dsm_bringup.analysis.metrics import MissionSeries, mission_metrics, sag_bend
 from dsm_bringup.analysis.report import check_targets, format_comparison, format_summary
 
 
@@ -29,7 +29,8 @@ def series() -> MissionSeries:
         rigid_angle=np.full(n, np.radians(1.5)), top_tension=np.linspace(1e5, 7e5, n),
         buffer_xyz=buffer, modules_xyz=np.zeros((n, 2, 3)), t_vessel=t,
         vessel_xy=vessel, t_wrench=t, force_body=force, t_hose=t[::10],
-        hose_lowest_z=np.linspace(-990.0, -993.0, t[::10].size))
+        hose_lowest_z=np.linspace(-990.0, -993.0, t[::10].size),
+        hose_resting_m=np.linspace(0.0, 12.0, t[::10].size))
 
 
 def test_metrics_of_a_known_mission() -> None:
@@ -54,6 +55,7 @@ def test_metrics_of_a_known_mission() -> None:
     assert r['vehicle_force_x_p95_N'] == pytest.approx(2000.0)
     assert r['vehicle_force_y_p95_N'] == pytest.approx(5000.0)
     assert r['hose_clearance_min_m'] == pytest.approx(7.0)
+    assert r['hose_seabed_length_max_m'] == pytest.approx(12.0)
     assert m['vessel']['speed_max_mps'] == pytest.approx(0.3)
     assert m['run'] == {'wall_s': 10.0}
 
@@ -87,5 +89,11 @@ def test_sag_bend_lies_between_the_buffer_and_the_last_module() -> None:
     hose_z[-10:] = np.linspace(hose_z[-11], -998.5, 10)
     line = np.vstack([down, np.column_stack([hose_x, np.zeros(101), hose_z])])
     modules = np.array([[75.0, 0.0, -850.0], [80.0, 0.0, -845.0]])
-    assert sag_lowest_z(line, down[-1], modules) == pytest.approx(-995.0, abs=0.1)
-    assert sag_lowest_z(line, down[-1], np.zeros((0, 3))) == pytest.approx(-998.5)
+    lowest, resting = sag_bend(line, down[-1], modules)
+    assert lowest == pytest.approx(-995.0, abs=0.1) and resting == 0.0
+    assert sag_bend(line, down[-1], np.zeros((0, 3)))[0] == pytest.approx(-998.5)
+    # the sag bend flattened onto the seabed from x = 20 to 40 m: 20 m resting
+    flat = line.copy()
+    on_bed = (flat[:, 0] >= 20.0) & (flat[:, 0] <= 40.0) & (np.arange(len(flat)) >= 10)
+    flat[on_bed, 2] = -999.9
+    assert sag_bend(flat, down[-1], modules)[1] == pytest.approx(20.0)

@@ -81,7 +81,8 @@ class RatioControllerParams:
     reproduction) or 'enhanced' (``CurvatureFeedforwardRatioController``, whose gains are
     enhanced_lateral_gain k_e (1/m^2), enhanced_heading_gain k_a (1/m),
     enhanced_integral_gain k_i (1/(m^2 s)) and enhanced_integral_limit, the bound of
-    k_i |int(e) dt| (1/m)).
+    k_i |int(e) dt| (1/m), and enhanced_ratio_limit, the largest i (1/that the smallest):
+    at i >= 2 the outer track spins out under the riser's load, vehicle.md).
     """
 
     e_range: float = 1.0
@@ -109,11 +110,13 @@ class RatioControllerParams:
     enhanced_heading_gain: float = 2.0
     enhanced_integral_gain: float = 0.05
     enhanced_integral_limit: float = 0.2
+    enhanced_ratio_limit: float = 2.0
 
     def __post_init__(self) -> None:
         check_choice("controller_mode", self.controller_mode, CONTROLLER_MODES)
         for name in ("enhanced_lateral_gain", "enhanced_heading_gain"):
             check(name, getattr(self, name), above(0.0))
+        check("enhanced_ratio_limit", self.enhanced_ratio_limit, above(1.0))
         for name in ("enhanced_integral_gain", "enhanced_integral_limit"):
             check(name, getattr(self, name), above(0.0, inclusive=True))
         for name in ("e_range", "alpha_range", "output_gain", "max_track_speed",
@@ -243,8 +246,9 @@ class CurvatureFeedforwardRatioController:
 
     def __init__(self, params: RatioControllerParams | None = None) -> None:
         self.params = params or RatioControllerParams(controller_mode="enhanced")
-        self.ratio_max = tracking.nominal_ratio(self.params.min_turn_radius,
-                                                self.params.track_gauge)
+        self.ratio_max = min(self.params.enhanced_ratio_limit,
+                             tracking.nominal_ratio(self.params.min_turn_radius,
+                                                    self.params.track_gauge))
         self.ratio_min = 1.0 / self.ratio_max
         self.reset()
 

@@ -46,6 +46,7 @@ class MissionSeries:
     force_body: np.ndarray  # (n, 3)
     t_hose: np.ndarray = field(default_factory=lambda: np.zeros(0))
     hose_lowest_z: np.ndarray = field(default_factory=lambda: np.zeros(0))  # sag bend, m
+    hose_resting_m: np.ndarray = field(default_factory=lambda: np.zeros(0))  # on the seabed
     events: list[dict[str, Any]] = field(default_factory=list)
     bag_warnings: list[str] = field(default_factory=list)  # e.g. a truncated, partial bag
 
@@ -100,18 +101,26 @@ def buffer_metrics(s: MissionSeries) -> dict[str, float]:
     return {'offset_max_m': float(np.max(offset))}
 
 
-def sag_lowest_z(line: np.ndarray, buffer: np.ndarray, modules: np.ndarray) -> float:
-    """Depth (z, m) of the lowest riser joint between the buffer and the buoyancy module
-    farthest along the hose: the sag bend the modules hold off the seabed. ``line`` (n, 3) is
-    the riser from the vessel to the vehicle, ``buffer`` (3,) the buffer centre, ``modules``
-    (m, 3) the module centres; the hose beyond the last module is the tow span, which ends at
-    the vehicle's tow point on the seabed by design."""
+RESTING_HEIGHT_M = 0.2  # a hose joint this close to the seabed rests on it (radius 0.10 m)
+
+
+def sag_bend(line: np.ndarray, buffer: np.ndarray, modules: np.ndarray,
+             seabed_z: float = SEABED_Z) -> tuple[float, float]:
+    """(lowest z, resting length), m, of the riser between the buffer and the buoyancy module
+    farthest along the hose: the sag bend the modules hold off the seabed, and the length of
+    it lying within ``RESTING_HEIGHT_M`` of the seabed. ``line`` (n, 3) is the riser from the
+    vessel to the vehicle, ``buffer`` (3,) the buffer centre, ``modules`` (m, 3) the module
+    centres; the hose beyond the last module is the tow span, which ends at the vehicle's tow
+    point on the seabed by design."""
     start = int(np.argmin(np.linalg.norm(line - buffer, axis=1)))
     if modules.size:
         stop = max(int(np.argmin(np.linalg.norm(line - m, axis=1))) for m in modules)
     else:
         stop = len(line) - 1
-    return float(np.min(line[start:stop + 1, 2]))
+    sag = line[start:stop + 1]
+    low = sag[:, 2] - seabed_z < RESTING_HEIGHT_M
+    pieces = np.linalg.norm(np.diff(sag, axis=0), axis=1)
+    return float(np.min(sag[:, 2])), float(np.sum(pieces[low[:-1] & low[1:]]))
 
 
 def vessel_metrics(s: MissionSeries) -> dict[str, float]:
@@ -155,6 +164,9 @@ def riser_metrics(s: MissionSeries, seabed_z: float = SEABED_Z) -> dict[str, flo
         'top_tension_max_N': float(np.max(s.top_tension)) if s.top_tension.size else float('nan'),
         'hose_clearance_min_m': (
             float(np.min(s.hose_lowest_z) - seabed_z) if s.hose_lowest_z.size else float('nan')
+        ),
+        'hose_seabed_length_max_m': (
+            float(np.max(s.hose_resting_m)) if s.hose_resting_m.size else float('nan')
         ),
     }
 

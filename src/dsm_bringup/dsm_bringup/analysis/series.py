@@ -8,7 +8,7 @@ from typing import Any
 
 import numpy as np
 
-from dsm_bringup.analysis.metrics import MissionSeries, sag_lowest_z
+from dsm_bringup.analysis.metrics import MissionSeries, sag_bend
 from dsm_runtime.bag import BagReader
 from dsm_runtime.messages import deserialize
 
@@ -33,9 +33,9 @@ def _xyz(p: Any) -> tuple[float, float, float]:
     return (p.x, p.y, p.z)
 
 
-def _sag_from_markers(msg: Any) -> float | None:
-    """Lowest z of the hose's sag bend from a ``/riser/markers`` array (riser line, buffer box,
-    module spheres), or None when the array lacks the line or the buffer."""
+def _sag_from_markers(msg: Any) -> tuple[float, float] | None:
+    """Lowest z and resting length of the hose's sag bend from a ``/riser/markers`` array
+    (riser line, buffer box, module spheres), or None when it lacks the line or the buffer."""
     by_ns: dict[str, list[Any]] = defaultdict(list)
     for marker in msg.markers:
         by_ns[marker.ns].append(marker)
@@ -45,7 +45,7 @@ def _sag_from_markers(msg: Any) -> float | None:
     buffer = np.array(_xyz(by_ns['buffer'][0].pose.position), dtype=float)
     modules = np.array([_xyz(m.pose.position) for m in by_ns.get('buoyancy_modules', [])],
                        dtype=float).reshape(-1, 3)
-    return sag_lowest_z(line, buffer, modules)
+    return sag_bend(line, buffer, modules)
 
 
 class _Columns:
@@ -105,9 +105,9 @@ def read_series(bag: Path) -> tuple[MissionSeries, dict[str, Any]]:
             f = msg.wrench.force
             c.add(t=_stamp(msg), force=_xyz(f))
         elif name == 'markers':
-            lowest = _sag_from_markers(msg)
-            if lowest is not None:
-                c.add(t=_stamp(msg.markers[0]), lowest=lowest)
+            sag = _sag_from_markers(msg)
+            if sag is not None:
+                c.add(t=_stamp(msg.markers[0]), lowest=sag[0], resting=sag[1])
         elif name == 'events':
             c.add(event={'t': _stamp(msg), 'level': int(msg.level), 'source': msg.source,
                          'code': msg.code, 'text': msg.text})
@@ -136,6 +136,7 @@ def read_series(bag: Path) -> tuple[MissionSeries, dict[str, Any]]:
         force_body=cols['wrench'].array('force', 3),
         t_hose=cols['markers'].array('t'),
         hose_lowest_z=cols['markers'].array('lowest'),
+        hose_resting_m=cols['markers'].array('resting'),
         events=cols['events'].rows.get('event', []),
         bag_warnings=list(reader.warnings),
     )
