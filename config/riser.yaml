@@ -58,9 +58,11 @@ sim:
         # (lazy-wave) shape (riser.md). Read as net lift, 126 kN floats the hose and pulls the
         # vehicle's rear up by ~70 kN, which lifts it off the soil.
         buoyancy: [19462.0, 38926.0]       # N net upward force in water
-        arc_position: [180.0, 200.0]       # m from the buffer along the hose: as near the
-                                           #   vehicle as the first sag bend clears the
-                                           #   seabed (riser.md, module positions)
+        arc_position: [210.0, 230.0]       # m from the buffer along the hose: the vehicle
+                                           #   carries the paper's ~20 kN; its sag bend
+                                           #   rests ~40 m on the seabed, which the paper's
+                                           #   load with a small pull forces for any layout
+                                           #   (riser.md, module positions)
         mass_in_air: [2297.0, 4595.0]      # kg, syntactic foam, 550 kg/m^3
         diameter: [2.0, 2.4]               # m, drag and added-mass size, riser.md
         length: [3.0, 4.0]                 # m, riser.md
