@@ -108,7 +108,13 @@ class TowedRiser:
         self.riser_dt = riser_dt
         self.vessel = Vessel(vessel, *vessel_xy_heading)
         self.riser = RiserSystem(riser)
-        self.riser.solve_static(self.vessel.position(), tow_position)
+        try:
+            self.riser.solve_static(self.vessel.position(), tow_position)
+        except PhysicsDivergenceError as exc:
+            modules = ", ".join(f"{m.arc_position:g} m / {m.buoyancy:g} N" for m in riser.modules)
+            raise ParameterError(
+                f"parameter 'riser.modules' (arc_position / buoyancy: {modules}): the riser "
+                f"has no static equilibrium for this layout ({exc.detail})") from None
         self.tow_position = np.array(tow_position, dtype=float)
         self.time = 0.0
 

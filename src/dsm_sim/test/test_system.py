@@ -86,3 +86,16 @@ def test_towed_riser_reaches_a_far_reported_pose_without_a_jump() -> None:
     assert np.all(np.isfinite(towed.riser.vehicle_force()))
     with pytest.raises(ValueError, match='steps'):
         towed.advance(0, tow)
+
+
+def test_a_layout_without_static_equilibrium_is_refused_naming_the_modules() -> None:
+    """A riser whose statics fail (here: the Newton iterations cut to one) is refused at
+    start with one line naming 'riser.modules' and the layout."""
+    from dsm_sim.system import TowedRiser
+
+    params = RiserParams.from_dict({"integrator": {"static_max_iterations": 1,
+                                                   "static_tolerance": 1e-6}})
+    tow = np.array([-4.65, 0.0, -998.5])
+    with pytest.raises(ParameterError, match=r"'riser.modules' \(arc_position") as info:
+        TowedRiser(params, VesselParams(), (-90.0, 0.0, 0.0), tow, 0.05)
+    assert "\n" not in str(info.value)
