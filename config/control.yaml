@@ -84,6 +84,22 @@ vessel_planner:
                             #   104 m lane; 0 = the band rule alone (doc/control.md)
     replan_period: 10.0     # s between look-ahead goals (the vehicle drives 5 m, one window
                             #   sample, in that time)
+    plan: hose_force        # the look-ahead goal keeps the expected force of the hose on the
+                            #   vehicle small (hose force map + drag); span_band: keeps the
+                            #   span in [min_span, max_span] (doc/control.md)
+    hose_drag: 4000.0       # N, water drag on the hose the vehicle drags along, against its
+                            #   travel: the measured pull less the map's on the lanes of the
+                            #   default mission (4-6 kN; doc/control.md)
+    # Quasi-static force map of the hose (config/riser.yaml, modules at 210/230 m): vessel
+    # 90/65/115/140 m from the tow point towards bearing 0 deg (downstream) and 180 deg,
+    # computed by `python -m dsm_bringup.hose_map --bearings 180 0 --inward 90 65 --outward
+    # 115 140` (the project's statics, current, no waves). Span = buffer-vehicle distance,
+    # pull = horizontal force of the hose on the vehicle towards the buffer; lateral bearings
+    # are interpolated between the two. Fz is 19.0-21.4 kN and 32-44 m of the sag bend rest
+    # on the seabed at every point (riser.md).
+    hose_map_bearing_deg: [0.0, 0.0, 0.0, 0.0, 180.0, 180.0, 180.0, 180.0]
+    hose_map_span: [70.7, 94.4, 117.5, 139.6, 61.8, 87.8, 110.9, 133.2]          # m
+    hose_map_pull: [1099.4, 2193.0, 3749.9, 5773.1, 610.0, 791.9, 2280.0, 4294.5]  # N
     use_buffer_feedback: false  # the span from the set point (the buffer hangs under it);
                             #   true measures it from buffer/pose
     pair_by_stamp: true     # pair vehicle/odom with vessel/odom by stamp (lockstep); `dsm run

@@ -42,8 +42,11 @@ _SEARCH_BEHIND, _SEARCH_AHEAD = 4, 12
 # weight of the buffer's move against the band violations (m^2 per m^2): small, so that a
 # goal is (nearly) in the band for the whole window, and a held station is kept when it is
 _MOVE_WEIGHT = 1e-6
-# hose_force plan: the pull is measured in kN, a band violation of 1 m costs as 1 kN of pull
+# hose_force plan: the force is measured in kN; a band violation of 1 m costs as 10 kN of
+# force, so the band stays a hard edge (below it more hose rests on the seabed, above it
+# the buffer is dragged off station)
 _PULL_UNIT = 1000.0
+_BAND_WEIGHT = 100.0
 PLANS = ("span_band", "hose_force")
 
 
@@ -113,8 +116,10 @@ class VesselPlannerParams:
     on the goal, s. lookahead: metres of the vehicle's path ahead the goal is placed for (0:
     the band rule alone); replan_period: s between look-ahead goals. plan: 'span_band' (the
     look-ahead keeps the span in the band) or 'hose_force' (it keeps the hose's pull from
-    the map small, the band a penalty). hose_map_bearing_deg, hose_map_span, hose_map_pull:
-    the quasi-static force map (``HoseForceMap``; config/control.yaml gives its source)."""
+    the map small, the band a penalty). hose_drag: N, the water's drag on the hose the
+    vehicle drags along, expected against its direction of travel and added to the map's
+    pull (0: the map alone). hose_map_bearing_deg, hose_map_span, hose_map_pull: the
+    quasi-static force map (``HoseForceMap``; config/control.yaml gives its source)."""
 
     min_span: float = 50.0
     max_span: float = 130.0
@@ -123,10 +128,14 @@ class VesselPlannerParams:
     approach_time: float = 100.0
     lookahead: float = 250.0
     replan_period: float = 10.0
-    plan: str = "span_band"
-    hose_map_bearing_deg: tuple[float, ...] = ()
-    hose_map_span: tuple[float, ...] = ()
-    hose_map_pull: tuple[float, ...] = ()
+    plan: str = "hose_force"
+    hose_drag: float = 4000.0
+    # python -m dsm_bringup.hose_map --bearings 180 0 --inward 90 65 --outward 115 140
+    # (config/control.yaml: provenance)
+    hose_map_bearing_deg: tuple[float, ...] = (0.0,) * 4 + (180.0,) * 4
+    hose_map_span: tuple[float, ...] = (70.7, 94.4, 117.5, 139.6, 61.8, 87.8, 110.9, 133.2)
+    hose_map_pull: tuple[float, ...] = (1099.4, 2193.0, 3749.9, 5773.1,
+                                        610.0, 791.9, 2280.0, 4294.5)
 
     def __post_init__(self) -> None:
         for name in ("min_span", "max_span", "max_speed", "max_acceleration", "approach_time",
@@ -137,6 +146,13 @@ class VesselPlannerParams:
             raise ParameterError(
                 f"'min_span' ({self.min_span}) must be below 'max_span' ({self.max_span})")
         check_choice("plan", self.plan, PLANS)
+        check("hose_drag", self.hose_drag, above(0.0, inclusive=True))
+        for name in ("hose_map_bearing_deg", "hose_map_span", "hose_map_pull"):
+            values = getattr(self, name)
+            if not isinstance(values, list | tuple):
+                raise ParameterError(f"'{name}' must be a list of numbers, got {values!r}")
+            object.__setattr__(self, name, tuple(check(f"{name}[{k}]", v)
+                                                 for k, v in enumerate(values)))
         if self.plan == "hose_force":
             HoseForceMap(self.hose_map_bearing_deg, self.hose_map_span, self.hose_map_pull)
 
@@ -283,19 +299,24 @@ class VesselFollowPlanner:
 
     def _least_pull(self, window: NDArray[np.float64], start: NDArray[np.float64]
                     ) -> tuple[float, float]:
-        """Buffer goal minimising the mean square pull (kN) of the hose over the window plus
-        the mean square band violation (m), from the force map (Nelder-Mead: the map is
-        piecewise linear)."""
+        """Buffer goal minimising the mean square expected force (kN) of the hose on the
+        vehicle over the window — the map's pull towards the buffer plus ``hose_drag``
+        against the direction of travel — plus the mean square band violation (m)
+        (Nelder-Mead: the map is piecewise linear)."""
         p = self.params
         hose_map = self.hose_map
+        heading = np.diff(window, axis=0, append=window[-1:] + (window[-1] - window[-2]))
+        heading[0] = heading[1]  # the vehicle drives along the path's first station
+        norm = np.maximum(np.hypot(*heading.T), 1e-9)[:, None]
+        drag = -p.hose_drag / _PULL_UNIT * heading / norm
 
         def cost(b: NDArray[np.float64]) -> float:
             diff = b - window
-            d = np.hypot(*diff.T)
+            d = np.maximum(np.hypot(*diff.T), 1e-9)
             excess = np.maximum(d - p.max_span, 0.0) - np.maximum(p.min_span - d, 0.0)
-            pull = hose_map.pull(diff) / _PULL_UNIT
+            force = (hose_map.pull(diff) / _PULL_UNIT / d)[:, None] * diff + drag
             move = b - start
-            return (float(pull @ pull + excess @ excess) / len(window)
+            return (float(np.sum(force * force) + _BAND_WEIGHT * (excess @ excess)) / len(window)
                     + _MOVE_WEIGHT * float(move @ move))
 
         result = minimize(cost, start, method="Nelder-Mead",

@@ -33,7 +33,7 @@ def mission(planner, with_buffer, vessel_start=(-40.0, -60.0), speed=0.5):
 
 @pytest.mark.parametrize("with_buffer", [False, True])
 def test_bounds_respected_over_a_mission(with_buffer):
-    params = VesselPlannerParams()
+    params = VesselPlannerParams(plan="span_band")
     planner = VesselFollowPlanner(params)
     setpoints, buffers, vehicles = mission(planner, with_buffer)
     assert tuple(setpoints[0]) == (-40.0, -60.0)  # starts where the vessel is: no sprint
@@ -109,7 +109,7 @@ def test_bad_input_is_named():
 
 
 def look_ahead_planner(lookahead=150.0):
-    planner = VesselFollowPlanner(VesselPlannerParams(lookahead=lookahead))
+    planner = VesselFollowPlanner(VesselPlannerParams(lookahead=lookahead, plan="span_band"))
     planner.set_path(KeyholePath.from_params(PathParams()).sample(0.5))
     return planner
 
@@ -210,10 +210,40 @@ def test_unknown_plan_is_refused_by_name():
 
 def test_hose_force_goal_puts_the_buffer_where_the_pull_vanishes():
     b, r, f = linear_map(r0=80.0)
-    params = VesselPlannerParams(plan="hose_force", hose_map_bearing_deg=tuple(b),
-                                 hose_map_span=tuple(r), hose_map_pull=tuple(f),
-                                 min_span=50.0, max_span=130.0)
+    params = VesselPlannerParams(plan="hose_force", hose_drag=0.0,
+                                 hose_map_bearing_deg=tuple(b), hose_map_span=tuple(r),
+                                 hose_map_pull=tuple(f), min_span=50.0, max_span=130.0)
     planner = VesselFollowPlanner(params)
     planner.set_path([(0.0, 0.0), (1.0, 0.0)])  # the vehicle stays at the origin
     goal = planner._plan((0.0, 0.0), (-40.0, -10.0))
     assert math.hypot(*goal) == pytest.approx(80.0, abs=1.0)  # the path point 1 m away
+
+
+def test_expected_drag_moves_the_goal_ahead_until_the_pull_balances_it():
+    # pull 100 N/m (r - 80 m) towards the buffer, 2 kN of drag against the travel (+x): the
+    # expected force vanishes with the buffer 100 m ahead (pulling) or 60 m behind (pushing)
+    b, r, f = linear_map(r0=80.0)
+    params = VesselPlannerParams(plan="hose_force", hose_drag=2000.0,
+                                 hose_map_bearing_deg=tuple(b), hose_map_span=tuple(r),
+                                 hose_map_pull=tuple(f), min_span=50.0, max_span=130.0)
+    planner = VesselFollowPlanner(params)
+    planner.set_path([(0.0, 0.0), (0.5, 0.0)])
+    ahead = planner._plan((0.0, 0.0), (60.0, 10.0))
+    assert ahead[0] == pytest.approx(100.0, abs=1.5) and abs(ahead[1]) < 1.5
+    behind = planner._plan((0.0, 0.0), (-40.0, -10.0))
+    assert behind[0] == pytest.approx(-60.0, abs=1.5) and abs(behind[1]) < 1.5
+
+
+@pytest.mark.parametrize("with_buffer", [False, True])
+def test_hose_force_plan_keeps_the_bounds_and_the_band_over_a_mission(with_buffer):
+    params = VesselPlannerParams()  # hose_force with the shipped map and drag
+    planner = VesselFollowPlanner(params)
+    planner.set_path(KeyholePath.from_params(PathParams()).sample(0.5))
+    setpoints, buffers, vehicles = mission(planner, with_buffer)
+    velocity = np.diff(setpoints, axis=0) / DT
+    accel = np.diff(velocity, axis=0) / DT
+    assert np.hypot(*velocity.T).max() <= params.max_speed + 1e-9
+    assert np.hypot(*accel.T).max() <= params.max_acceleration + 1e-9
+    span = np.hypot(*((buffers if with_buffer else setpoints) - vehicles).T)
+    assert span.min() > params.min_span - 10.0
+    assert span.max() < params.max_span + 10.0
