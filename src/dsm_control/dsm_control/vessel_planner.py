@@ -320,7 +320,7 @@ class VesselFollowPlanner:
                     + _MOVE_WEIGHT * float(move @ move))
 
         result = minimize(cost, start, method="Nelder-Mead",
-                          options={"xatol": 0.1, "fatol": 1e-6, "initial_simplex":
+                          options={"xatol": 0.5, "fatol": 1e-3, "initial_simplex":
                                    start + np.array([[0.0, 0.0], [10.0, 0.0], [0.0, 10.0]])})
         return float(result.x[0]), float(result.x[1])
 
