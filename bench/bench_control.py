@@ -6,7 +6,7 @@ the controller step, for full Mamdani inference, for the precomputed surfaces an
 enhanced controller mode (curvature feed-forward); prints median and p90 per step
 (microseconds) and the spread of the per-repeat medians, then the differences between
 surface and full inference (random inputs, and a closed-loop run), then the cost of the
-planner's look-ahead goal (hose-force plan of config/control.yaml's defaults) at every
+planner's look-ahead goal (hose-force plan with config/control.yaml's map) at every
 re-plan along the path.
 
     .venv/bin/python bench/bench_control.py [--repeats 5] [--steps 3000]
@@ -69,7 +69,7 @@ def time_replans(stride: int = 10) -> np.ndarray:
     the buffer 70 m to its right, at every ``stride``-th 5 m station."""
     path = KeyholePath.from_params(PathParams())
     points = path.sample(1.0)
-    planner = VesselFollowPlanner(VesselPlannerParams())
+    planner = VesselFollowPlanner(VesselPlannerParams(plan="hose_force"))
     planner.set_path(points)
     out = []
     clock = time.perf_counter_ns

@@ -84,9 +84,10 @@ vessel_planner:
                             #   104 m lane; 0 = the band rule alone (doc/control.md)
     replan_period: 10.0     # s between look-ahead goals (the vehicle drives 5 m, one window
                             #   sample, in that time)
-    plan: hose_force        # the look-ahead goal keeps the expected force of the hose on the
-                            #   vehicle small (hose force map + drag); span_band: keeps the
-                            #   span in [min_span, max_span] (doc/control.md)
+    plan: span_band         # the look-ahead goal keeps the span in [min_span, max_span];
+                            #   hose_force: keeps the expected force of the hose on the
+                            #   vehicle small (force map + drag). With the 210/230 m hose the
+                            #   span band tracked best in full missions (doc/control.md)
     hose_drag: 4000.0       # N, water drag on the hose the vehicle drags along, against its
                             #   travel: the measured pull less the map's on the lanes of the
                             #   default mission (4-6 kN; doc/control.md)

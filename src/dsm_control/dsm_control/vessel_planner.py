@@ -128,7 +128,7 @@ class VesselPlannerParams:
     approach_time: float = 100.0
     lookahead: float = 250.0
     replan_period: float = 10.0
-    plan: str = "hose_force"
+    plan: str = "span_band"
     hose_drag: float = 4000.0
     # python -m dsm_bringup.hose_map --bearings 180 0 --inward 90 65 --outward 115 140
     # (config/control.yaml: provenance)

@@ -236,7 +236,7 @@ def test_expected_drag_moves_the_goal_ahead_until_the_pull_balances_it():
 
 @pytest.mark.parametrize("with_buffer", [False, True])
 def test_hose_force_plan_keeps_the_bounds_and_the_band_over_a_mission(with_buffer):
-    params = VesselPlannerParams()  # hose_force with the shipped map and drag
+    params = VesselPlannerParams(plan="hose_force")  # the shipped map and drag
     planner = VesselFollowPlanner(params)
     planner.set_path(KeyholePath.from_params(PathParams()).sample(0.5))
     setpoints, buffers, vehicles = mission(planner, with_buffer)
