@@ -57,12 +57,13 @@ ratio_controller:
     # fed forward as the yaw rate V/R plus state feedback on (e, alpha) and a slow integral
     # of e, turned into the ratio by eqs. 11-12 (doc/control.md, enhanced controller)
     controller_mode: paper
-    enhanced_lateral_gain: 1.0     # k_e, 1/m^2: with k_a, e'' + V k_a e' + V^2 k_e e = 0,
-    enhanced_heading_gain: 2.0     # k_a, 1/m:   0.5 rad/s at damping 1.0 for V = 0.5 m/s
+    enhanced_lateral_gain: 0.25    # k_e, 1/m^2: with k_a, e'' + V k_a e' + V^2 k_e e = 0,
+    enhanced_heading_gain: 1.0     # k_a, 1/m:   0.25 rad/s at damping 1.0 for V = 0.5 m/s
     enhanced_integral_gain: 0.05   # k_i, 1/(m^2 s): the yaw bias of unequal track slip
     enhanced_integral_limit: 0.2   # 1/m, bound of k_i |int e dt| (anti-windup)
-    enhanced_ratio_limit: 2.0      # i within [1/2, 2]: at i >= 2 the outer track spins out
-                                   #   under the riser's load (dsm_sim/doc/vehicle.md)
+    enhanced_ratio_limit: 2.2      # i within [1/2.2, 2.2]: at i = 3 the outer track spun out
+                                   #   in the key-hole turns, at 2 the turns lacked authority
+                                   #   (full missions, doc/control.md)
 
 vessel_planner:
   ros__parameters:

@@ -82,7 +82,7 @@ class RatioControllerParams:
     enhanced_lateral_gain k_e (1/m^2), enhanced_heading_gain k_a (1/m),
     enhanced_integral_gain k_i (1/(m^2 s)) and enhanced_integral_limit, the bound of
     k_i |int(e) dt| (1/m), and enhanced_ratio_limit, the largest i (1/that the smallest):
-    at i >= 2 the outer track spins out under the riser's load, vehicle.md).
+    near i = 2 the outer track spins out under the riser's load, vehicle.md).
     """
 
     e_range: float = 1.0
@@ -106,11 +106,11 @@ class RatioControllerParams:
     use_surface: bool = True
     surface_resolution: int = 361
     controller_mode: str = "paper"
-    enhanced_lateral_gain: float = 1.0
-    enhanced_heading_gain: float = 2.0
+    enhanced_lateral_gain: float = 0.25
+    enhanced_heading_gain: float = 1.0
     enhanced_integral_gain: float = 0.05
     enhanced_integral_limit: float = 0.2
-    enhanced_ratio_limit: float = 2.0
+    enhanced_ratio_limit: float = 2.2
 
     def __post_init__(self) -> None:
         check_choice("controller_mode", self.controller_mode, CONTROLLER_MODES)
@@ -240,7 +240,7 @@ class CurvatureFeedforwardRatioController:
 
     omega = V (kappa - k_e e - k_a sin(alpha) - k_i int(e) dt), kappa = 1/R of the segment
     (0 on lines). Linearised (de/dt = V alpha, d(alpha)/dt = omega - V kappa) the error obeys
-    e'' + V k_a e' + V^2 k_e e = 0: at V = 0.5 m/s the defaults give 0.5 rad/s at damping
+    e'' + V k_a e' + V^2 k_e e = 0: at V = 0.5 m/s the defaults give 0.25 rad/s at damping
     1.0, independent of the curvature, so a turn is tracked like a lane.
     """
 
