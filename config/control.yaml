@@ -94,8 +94,8 @@ vessel_planner:
                             #   default mission (4-6 kN; doc/control.md)
     # Quasi-static force map of the hose (config/riser.yaml, modules at 210/230 m): vessel
     # 90/65/115/140 m from the tow point towards bearing 0 deg (downstream) and 180 deg,
-    # computed by `python -m dsm_bringup.hose_map --bearings 180 0 --inward 90 65 --outward
-    # 115 140` (the project's statics, current, no waves). Span = buffer-vehicle distance,
+    # computed by `python -m dsm_bringup.hose_map` (its defaults: --bearings 180 0 --inward
+    # 90 65 --outward 115 140; the project's statics, current, no waves). Span = buffer-vehicle distance,
     # pull = horizontal force of the hose on the vehicle towards the buffer; lateral bearings
     # are interpolated between the two. Fz is 19.0-21.4 kN and 32-44 m of the sag bend rest
     # on the seabed at every point (riser.md).

@@ -9,7 +9,8 @@ vehicle-to-buffer direction (positive: towards the buffer), its vertical force, 
 clearance of the sag bend above the seabed. The vessel planner plans from this table
 (``vessel_planner.hose_map_*`` in ``config/control.yaml``).
 
-    python -m dsm_bringup.hose_map [--riser config/riser.yaml] [--yaml]
+    python -m dsm_bringup.hose_map [--riser config/riser.yaml] [--bearings DEG ...]
+        [--inward M ...] [--outward M ...]
 """
 
 from __future__ import annotations
@@ -26,10 +27,12 @@ import yaml
 
 from dsm_sim.riser import RiserParams, RiserSystem
 
-BEARINGS_DEG = (0.0, 90.0, 180.0, 270.0)
-# vessel distances from the tow point, m: solved inwards, then outwards from the first
-INWARD_M = (85.0, 70.0, 55.0, 45.0)
-OUTWARD_M = (100.0, 115.0, 130.0, 150.0)
+# the map of config/control.yaml: upstream and downstream of the vehicle (lateral bearings
+# are interpolated between the two); vessel distances from the tow point, m, solved inwards
+# from the first, then outwards from it (each solution starts from its neighbour's)
+BEARINGS_DEG = (180.0, 0.0)
+INWARD_M = (90.0, 65.0)
+OUTWARD_M = (115.0, 140.0)
 TOW_POINT = np.array([-4.65, 0.0, 1.5])  # m, body frame (vehicle.yaml tow_point)
 PROVENANCE = ('python -m dsm_bringup.hose_map (static riser of config/riser.yaml, current, '
               'no waves; vehicle at the origin heading +x)')
