@@ -70,8 +70,9 @@ vessel_planner:
     # Span band (doc/control.md): the vessel holds station while the buffer-vehicle horizontal
     # distance to the vehicle and to its path ahead (lookahead) stays in [min_span, max_span],
     # and tows the riser to where it does otherwise.
-    min_span: 50.0          # m; closer, the flexible riser's first sag bend reaches the seabed
-                            #   (static riser with the config/riser.yaml modules, riser.md)
+    min_span: 50.0          # m; closer, the sag bend of the former 180/200 m modules reached
+                            #   the seabed (riser.md); the 210/230 m hose rests 32-44 m of it
+                            #   on the seabed anywhere in the band (doc/control.md)
     max_span: 130.0         # m; farther, the riser pulls the vehicle back by > 5 kN and drags
                             #   the buffer ~9 m off station (static riser, riser.md)
     max_speed: 0.2          # m/s; towed at 0.2 m/s the buffer trails the vessel by 2 m with the
