@@ -53,14 +53,26 @@ ratio_controller:
     n_points: 101
     use_surface: true
     surface_resolution: 361
+    # paper: the fuzzy-adaptive PID above (the reproduction); enhanced: the path curvature
+    # fed forward as the yaw rate V/R plus state feedback on (e, alpha) and a slow integral
+    # of e, turned into the ratio by eqs. 11-12 (doc/control.md, enhanced controller)
+    controller_mode: paper
+    enhanced_lateral_gain: 0.25    # k_e, 1/m^2: with k_a, e'' + V k_a e' + V^2 k_e e = 0,
+    enhanced_heading_gain: 1.0     # k_a, 1/m:   0.25 rad/s at damping 1.0 for V = 0.5 m/s
+    enhanced_integral_gain: 0.05   # k_i, 1/(m^2 s): the yaw bias of unequal track slip
+    enhanced_integral_limit: 0.2   # 1/m, bound of k_i |int e dt| (anti-windup)
+    enhanced_ratio_limit: 2.2      # i within [1/2.2, 2.2]: at i = 3 the outer track spun out
+                                   #   in the key-hole turns, at 2 the turns lacked authority
+                                   #   (full missions, doc/control.md)
 
 vessel_planner:
   ros__parameters:
     # Span band (doc/control.md): the vessel holds station while the buffer-vehicle horizontal
     # distance to the vehicle and to its path ahead (lookahead) stays in [min_span, max_span],
     # and tows the riser to where it does otherwise.
-    min_span: 50.0          # m; closer, the flexible riser's first sag bend reaches the seabed
-                            #   (static riser with the config/riser.yaml modules, riser.md)
+    min_span: 50.0          # m; closer, the sag bend of the former 180/200 m modules reached
+                            #   the seabed (riser.md); the 210/230 m hose rests 32-44 m of it
+                            #   on the seabed anywhere in the band (doc/control.md)
     max_span: 130.0         # m; farther, the riser pulls the vehicle back by > 5 kN and drags
                             #   the buffer ~9 m off station (static riser, riser.md)
     max_speed: 0.2          # m/s; towed at 0.2 m/s the buffer trails the vessel by 2 m with the
@@ -74,6 +86,23 @@ vessel_planner:
                             #   104 m lane; 0 = the band rule alone (doc/control.md)
     replan_period: 10.0     # s between look-ahead goals (the vehicle drives 5 m, one window
                             #   sample, in that time)
+    plan: span_band         # the look-ahead goal keeps the span in [min_span, max_span];
+                            #   hose_force: keeps the expected force of the hose on the
+                            #   vehicle small (force map + drag). With the 210/230 m hose the
+                            #   span band tracked best in full missions (doc/control.md)
+    hose_drag: 4000.0       # N, water drag on the hose the vehicle drags along, against its
+                            #   travel: the measured pull less the map's on the lanes of the
+                            #   default mission (4-6 kN; doc/control.md)
+    # Quasi-static force map of the hose (config/riser.yaml, modules at 210/230 m): vessel
+    # 90/65/115/140 m from the tow point towards bearing 0 deg (downstream) and 180 deg,
+    # computed by `python -m dsm_bringup.hose_map` (its defaults: --bearings 180 0 --inward
+    # 90 65 --outward 115 140; the project's statics, current, no waves). Span = buffer-vehicle distance,
+    # pull = horizontal force of the hose on the vehicle towards the buffer; lateral bearings
+    # are interpolated between the two. Fz is 19.0-21.4 kN and 32-44 m of the sag bend rest
+    # on the seabed at every point (riser.md).
+    hose_map_bearing_deg: [0.0, 0.0, 0.0, 0.0, 180.0, 180.0, 180.0, 180.0]
+    hose_map_span: [70.7, 94.4, 117.5, 139.6, 61.8, 87.8, 110.9, 133.2]          # m
+    hose_map_pull: [1099.4, 2193.0, 3749.9, 5773.1, 610.0, 791.9, 2280.0, 4294.5]  # N
     use_buffer_feedback: false  # the span from the set point (the buffer hangs under it);
                             #   true measures it from buffer/pose
     pair_by_stamp: true     # pair vehicle/odom with vessel/odom by stamp (lockstep); `dsm run

@@ -23,7 +23,7 @@ from dsm_runtime.bag import BagReader
 from dsm_runtime.messages import deserialize
 
 REPO = Path(__file__).resolve().parents[1]
-MINUTE = 60.0  # the 60 s missions
+MINUTE = 60.0  # s: the launch file's and the main job's missions
 SHORT = 20.0
 NODES = (('dsm_sim', 'sim'), ('dsm_sim', 'riser_sim'), ('dsm_control', 'path_tracker'),
          ('dsm_control', 'speed_controller'), ('dsm_control', 'ratio_controller'),

@@ -24,10 +24,12 @@ class AnalyzeVerb:
                             metavar='FILE.mp4|.gif',
                             help='film the mission in 3-D and in plan, sped up to about '
                                  f'60 s (default file: BAG/{ANIMATION_NAME})')
+        parser.add_argument('--compare', type=Path, nargs='+', default=[], metavar='BAG',
+                            help='other mission bags to tabulate beside this one')
 
     def main(self, args: argparse.Namespace) -> int:
         from dsm_bringup.analysis import analyze_bag
-        from dsm_bringup.analysis.report import format_summary
+        from dsm_bringup.analysis.report import format_comparison, format_summary
 
         film = None
         if args.animate is not None:
@@ -43,6 +45,10 @@ class AnalyzeVerb:
         for warning in metrics['bag_warnings']:
             print(f'dsm: warning: {warning}', file=sys.stderr)
         print(format_summary(metrics))
+        if args.compare:
+            runs = [(args.bag.name, metrics)]
+            runs += [(bag.name, analyze_bag(bag)) for bag in args.compare]
+            print(format_comparison(runs))
         if args.json is not None:
             print(f'metrics written to {args.json}', file=sys.stderr)
         if html is not None:
