@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 import shlex
+import signal
 import subprocess
 import sys
 import threading
@@ -48,6 +49,17 @@ class RosShell:
         return subprocess.run(['bash', '-c', self.script(command)], capture_output=True,
                               text=True, timeout=timeout, env=self.env(domain, **extra),
                               cwd=REPO)
+
+    @staticmethod
+    def stop(process: subprocess.Popen) -> int:
+        """SIGINT to a started process group, SIGKILL if it is still there after 20 s."""
+        if process.poll() is None:
+            os.killpg(process.pid, signal.SIGINT)
+            try:
+                return process.wait(timeout=20.0)
+            except subprocess.TimeoutExpired:
+                os.killpg(process.pid, signal.SIGKILL)
+        return process.wait()
 
     def start(self, command: list[str] | str, domain: int, log: Path,
               **extra: str) -> subprocess.Popen[bytes]:

@@ -29,6 +29,9 @@ PERIOD_NS = 100_000_000
 LONG = 15.0  # simulated seconds: the fault comes at the first progress line, 1.5 s
 WAIT_S = 90.0
 DIVERGE_AFTER = 15  # control periods before the injected divergence
+# a loaded machine may take more than the default 10 s to answer the first state (the
+# planner's first plan); a test's own -p after this one wins
+LOADED = ('-p', 'sim.lockstep.timeout:=60.0')
 
 
 def dsm_env() -> dict[str, str]:
@@ -51,7 +54,7 @@ class Mission:
         with self.log.open('w') as log:
             self.process = subprocess.Popen(
                 [sys.executable, '-m', 'dsm_runtime.cli.main', 'run', '--duration', str(LONG),
-                 '--out', str(self.out), '--no-analysis', *args],
+                 '--out', str(self.out), '--no-analysis', *LOADED, *args],
                 stdout=subprocess.DEVNULL, stderr=log, env=dsm_env(), cwd=REPO)
 
     def stderr(self) -> str:

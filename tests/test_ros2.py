@@ -11,7 +11,6 @@ import itertools
 import json
 import os
 import random
-import signal
 import subprocess
 import sys
 import time
@@ -59,17 +58,6 @@ def builtin_start(args: list[str], domain: int, log: Path) -> subprocess.Popen[b
                                 start_new_session=True)
 
 
-def stop(process: subprocess.Popen) -> int:
-    """SIGINT to the process group, SIGKILL if it is still there after 20 s."""
-    if process.poll() is None:
-        os.killpg(process.pid, signal.SIGINT)
-        try:
-            return process.wait(timeout=20.0)
-        except subprocess.TimeoutExpired:
-            os.killpg(process.pid, signal.SIGKILL)
-    return process.wait()
-
-
 def odometry(bag: Path) -> list[bytes]:
     return [bytes(data) for _, _, _, data in BagReader(bag).messages(['/vehicle/odom'])]
 
@@ -112,7 +100,7 @@ def test_colcon_build_puts_dsm_on_path_and_ros2_runs_each_node(ros,
         assert seen == set(processes), f'not up: {set(processes) - seen}'
     finally:
         for process in processes.values():
-            stop(process)
+            ros.stop(process)
     for name in processes:
         text = (tmp_path / f'{name[6:]}.log').read_text()
         assert 'Traceback' not in text, text[-3000:]
@@ -180,7 +168,7 @@ def test_ros2_bag_is_analysed_and_played_by_dsm(ros, rclpy_bag: Path,
         assert played.returncode == 0, played.stderr[-3000:]
         assert echo.wait(timeout=60.0) == 0
     finally:
-        stop(echo)
+        ros.stop(echo)
     assert 'child_frame_id: base_link' in (tmp_path / 'echo.log').read_text()
 
 
@@ -225,9 +213,9 @@ def test_mixed_graph_finishes_a_lockstep_mission(ros, tmp_path: Path,
     try:
         status = sim.wait(timeout=600.0)
     finally:
-        stop(sim)
+        ros.stop(sim)
         for process in processes:
-            stop(process)
+            ros.stop(process)
     text = (tmp_path / 'sim.log').read_text()
     assert status == 0, text[-3000:]
     assert f'mission complete: {SHORT:.1f} s simulated' in text, text[-3000:]

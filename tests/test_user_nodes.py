@@ -114,7 +114,6 @@ def test_users_node_on_rclpy_takes_the_place_of_ratio_controller(ros, tmp_path: 
                           str(SHORT), '--out', str(tmp_path / 'bag'), '--quiet',
                           '--no-analysis'], domain)
     finally:
-        os.killpg(user.pid, signal.SIGINT)
-        user.wait(timeout=30.0)
+        ros.stop(user)
     assert result.returncode == 0, result.stderr[-3000:]
     check_user_commands(tmp_path / 'bag', SHORT)

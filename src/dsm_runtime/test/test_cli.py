@@ -258,8 +258,9 @@ def test_record_then_play_over_dds(tmp_path: Path, dds_env: dict[str, str]) -> N
     try:
         echo.wait_for_stderr('[dsm] runtime')
         clock.wait_for_stderr('[dsm] runtime')
-        # the delay gives DDS discovery time on a loaded machine (ros2 bag play does the same)
-        play = dsm('bag', 'play', str(bag), '--rate', '4', '--delay', '4.0', env=dds_env)
+        # the echo's subscription discovered before the first message, on a loaded machine too
+        play = dsm('bag', 'play', str(bag), '--rate', '4', '--wait-for-subscribers', '120',
+                   env=dds_env, timeout=180)
         assert play.returncode == 0, play.stderr
         clock_out, _ = clock.finish()
         time.sleep(0.5)

@@ -1,6 +1,5 @@
 """RiserParams: defaults from Table 1 / PARAMETERS.md, nested from_dict, errors that name keys."""
 
-import dataclasses
 
 import pytest
 
@@ -84,13 +83,7 @@ def test_the_shipped_parameter_file_loads_to_the_defaults(monkeypatch):
     try:
         node = Node("sim", context=context)
         shipped = declare_dataclass(node, "riser", RiserParams)
-        # the module positions of the file (210, 230 m: riser.md, module positions) lead
-        # the library's defaults; every other value is the default
-        assert [m.arc_position for m in shipped.modules] == [210.0, 230.0]
-        defaults = RiserParams()
-        moved = tuple(dataclasses.replace(d, arc_position=m.arc_position)
-                      for d, m in zip(defaults.modules, shipped.modules, strict=True))
-        assert shipped == dataclasses.replace(defaults, modules=moved)
+        assert shipped == RiserParams()  # every value of the file is the library default
         assert declare_dataclass(node, "vessel", VesselParams) == VesselParams()
     finally:
         context.try_shutdown()

@@ -15,9 +15,15 @@ TOW = np.array([100.0, 0.0, -998.5])
 TOL = 0.05  # N, static residual per body and DOF
 
 
+# modules at 180/200 m keep the whole hose off the seabed (riser.md, layouts): no seabed
+# reaction enters the balance below (the default 210/230 m rests ~40 m of the sag bend on it)
+OFF_SEABED = [{"arc_position": 180.0}, {"arc_position": 200.0}]
+
+
 @pytest.fixture(scope="module")
 def static_system():
-    system = RiserSystem(RiserParams.from_dict({"integrator": {"static_tolerance": TOL}}))
+    system = RiserSystem(RiserParams.from_dict({"integrator": {"static_tolerance": TOL},
+                                                "modules": OFF_SEABED}))
     system.solve_static(VESSEL, TOW)
     return system
 
@@ -66,6 +72,7 @@ def _still_water(reaction: str) -> RiserParams:
         "ocean": {"current_base": 0.0, "current_amplitude": 0.0},
         "slurry": {"friction_reaction": reaction},
         "integrator": {"static_tolerance": TOL},
+        "modules": OFF_SEABED,
     })
 
 

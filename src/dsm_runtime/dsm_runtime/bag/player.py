@@ -69,6 +69,10 @@ class Player(rclpy.node.Node):
             self._play_clock_pub = self.create_publisher(
                 msgs.rosgraph_msgs.Clock, CLOCK_TOPIC, rclpy.qos.QoSProfile(depth=10))
 
+    def subscribed(self) -> bool:
+        """Every played topic has at least one subscription."""
+        return all(p.get_subscription_count() > 0 for p in self._play_publishers.values())
+
     def _publish_clock(self, stamp_ns: int) -> None:
         if self._play_clock_pub is None:
             return

@@ -201,6 +201,9 @@ def _play(args: argparse.Namespace) -> int:
             if args.delay > 0:
                 end = time.monotonic() + args.delay
                 spin_until(node, lambda: time.monotonic() >= end)
+            if args.wait_for_subscribers > 0:
+                end = time.monotonic() + args.wait_for_subscribers
+                spin_until(node, lambda: node.subscribed() or time.monotonic() >= end)
             try:
                 count = node.play()
             except KeyboardInterrupt:
@@ -249,6 +252,9 @@ class BagVerb:
         p.add_argument('-d', '--delay', type=float, default=0.0,
                        help='seconds to wait (for discovery) before playing (0)')
         p.add_argument('--topics', nargs='+', help='play only these topics')
+        p.add_argument('--wait-for-subscribers', type=float, default=0.0, metavar='S',
+                       help='first wait up to S seconds until every played topic has a '
+                            'subscriber (not in ros2 bag play)')
         p.set_defaults(handler=_play)
 
         p = sub.add_parser('reindex', help="rebuild a bag's metadata.yaml from its .mcap files")

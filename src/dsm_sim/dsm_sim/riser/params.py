@@ -185,9 +185,9 @@ def _modules_default() -> tuple[ModuleParams, ...]:
     # module, read as rho g V of syntactic foam of 550 kg/m^3 (riser.md): net lift
     # 42 kN (1 - 550/1025) and 84 kN (1 - 550/1025).
     return (
-        ModuleParams(buoyancy=19462.0, arc_position=180.0, mass_in_air=2297.0, diameter=2.0,
+        ModuleParams(buoyancy=19462.0, arc_position=210.0, mass_in_air=2297.0, diameter=2.0,
                      length=3.0),
-        ModuleParams(buoyancy=38926.0, arc_position=200.0, mass_in_air=4595.0, diameter=2.4,
+        ModuleParams(buoyancy=38926.0, arc_position=230.0, mass_in_air=4595.0, diameter=2.4,
                      length=4.0),
     )
 
