@@ -31,6 +31,12 @@ from dsm_runtime.arguments import (
 PARAMS_KEY = 'ros__parameters'
 
 
+
+def yaml_error_line(exc: yaml.YAMLError) -> str:
+    """' line N' where a YAML error has its position, else ''."""
+    mark = getattr(exc, 'problem_mark', None)
+    return f' line {mark.line + 1}' if mark is not None else ''
+
 def _flatten(values: object, prefix: str, path: Path, node: str,
              out: dict[str, object]) -> None:
     if not isinstance(values, dict):
@@ -78,11 +84,10 @@ def load_params_file(path: str | Path) -> list[tuple[str, dict[str, object]]]:
     try:
         data = ros_yaml_load(text)
     except yaml.YAMLError as exc:
-        mark = getattr(exc, 'problem_mark', None)
-        line = f' line {mark.line + 1}' if mark is not None else ''
         problem = getattr(exc, 'problem', None) or 'invalid YAML'
         raise RuntimeConfigError(
-            f"malformed YAML in parameter file '{path}'{line}: {problem}") from None
+            f"malformed YAML in parameter file '{path}'{yaml_error_line(exc)}: {problem}"
+        ) from None
     if data is None:
         return []
     if not isinstance(data, dict):

@@ -35,6 +35,7 @@ from dsm_bringup.mission import (
 )
 from dsm_bringup.sweep.case import mission_arguments
 from dsm_bringup.sweep.results import DEFAULT_PLOT_METRICS, metric_names
+from dsm_runtime.params_file import yaml_error_line
 
 FIELDS = ('name', 'config', 'parameters', 'factors', 'design', 'duration', 'repeats',
           'metrics')
@@ -97,8 +98,7 @@ def load_study(path: Path) -> Study:
     try:
         data = yaml.safe_load(path.read_text())
     except yaml.YAMLError as exc:
-        mark = getattr(exc, 'problem_mark', None)
-        where = f' line {mark.line + 1}' if mark is not None else ''
+        where = yaml_error_line(exc)
         raise StudyError(f"malformed YAML in study file '{path}'{where}") from None
     if not isinstance(data, dict):
         raise StudyError(f'{path}: a study file is a mapping of {", ".join(FIELDS)}')

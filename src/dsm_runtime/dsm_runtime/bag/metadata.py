@@ -14,6 +14,8 @@ from typing import Any
 
 import yaml
 
+from dsm_runtime.params_file import yaml_error_line
+
 from .errors import BagError
 
 METADATA_FILE = 'metadata.yaml'
@@ -126,8 +128,7 @@ def read_metadata(path: Path) -> dict[str, Any]:
     try:
         loaded = yaml.safe_load(path.read_text(encoding='utf-8'))
     except yaml.YAMLError as err:
-        mark = getattr(err, 'problem_mark', None)
-        where = f' line {mark.line + 1}' if mark is not None else ''
+        where = yaml_error_line(err)
         raise BagError(f"'{path}'{where}: malformed YAML") from None
     except OSError as err:
         raise BagError(f"'{path}': {err.strerror}") from None

@@ -15,6 +15,7 @@ from typing import Any
 import yaml
 
 from dsm_runtime.bag import BagReader, BagWriter
+from dsm_runtime.params_file import yaml_error_line
 
 from .common import CliError, resolve_topic, runtime, spin_until
 
@@ -43,8 +44,7 @@ def load_qos_overrides(path: str | None) -> dict[str, Any]:
     except OSError as err:
         raise CliError(f"QoS overrides file '{file}': {err.strerror}") from None
     except yaml.YAMLError as err:
-        mark = getattr(err, 'problem_mark', None)
-        where = f' line {mark.line + 1}' if mark is not None else ''
+        where = yaml_error_line(err)
         raise CliError(f"QoS overrides file '{file}'{where}: malformed YAML") from None
     if not isinstance(loaded, dict):
         raise CliError(f"QoS overrides file '{file}' must map topic names to policies")
