@@ -337,14 +337,15 @@ def _node_class(graph_node: GraphNode) -> type:
 def run_inprocess(plan: MissionPlan, params: list[Path], progress: Progress,
                   live: LiveView | None = None) -> int:
     """All nodes and the recorder on one executor in this process (and the Foxglove bridge
-    to ``live``, a LiveView); the sim's exit status."""
-    os.environ['DSM_TRANSPORT'] = 'inprocess'
+    to ``live``, a LiveView); the sim's exit status. The transport is chosen for this
+    context alone: the environment (which child processes inherit) is left as it was."""
     from dsm_runtime.bag import BagWriter
     from dsm_runtime.bag.recorder import Recorder
     from dsm_runtime.node_support import latched_qos
     from dsm_runtime.ros import rclpy
 
-    rclpy.init(args=_ros_cli(plan, params))
+    with mock.patch.dict(os.environ, {'DSM_TRANSPORT': 'inprocess'}):
+        rclpy.init(args=_ros_cli(plan, params))
     nodes: list[Any] = []
     writer = None
     try:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import os
 from pathlib import Path
 
 import pytest
@@ -47,3 +48,16 @@ def test_external_vehicle_pairs_nothing_by_stamp(tmp_path: Path) -> None:
         planned = plan(tmp_path, '--vehicle', vehicle)
         assert planned.overrides['vessel_planner']['pair_by_stamp'] is False
     assert plan(tmp_path, '-p', 'sim.duration:=5.0').assigned == frozenset({'sim'})
+
+
+def test_inprocess_run_leaves_the_environment_as_it_was(tmp_path: Path, monkeypatch) -> None:
+    """The in-process transport is the run's own: child processes started after it (by a
+    test, a study) still get the transport the environment names."""
+    from dsm_bringup.mission import Progress, run_inprocess
+
+    monkeypatch.setenv('DSM_RUNTIME', 'builtin')
+    monkeypatch.delenv('DSM_TRANSPORT', raising=False)
+    planned = plan(tmp_path, '--inprocess', '--duration', '0.3')
+    status = run_inprocess(planned, planned.config_files, Progress(0.3, quiet=True))
+    assert status == 0
+    assert 'DSM_TRANSPORT' not in os.environ
