@@ -129,6 +129,11 @@ def run_node(factory: Callable[[], Any], args: Sequence[str] | None = None) -> i
         status = EXIT_CONFIG_ERROR
     except (KeyboardInterrupt, rclpy.executors.ExternalShutdownException):
         status = getattr(node, 'exit_status', 0) if node is not None else 0
+    except Exception:
+        if node is not None or rclpy.ok():
+            raise
+        # stopped (Ctrl-C, SIGTERM) while the node was being built: rclpy refuses the rest
+        # of the construction on the shut-down context, which is a stop, not a failure
     finally:
         if node is not None:
             node.destroy_node()

@@ -101,3 +101,24 @@ def test_exact_time_sync_drops_what_is_overtaken() -> None:
     sync.add(1, header(1))  # too late: stamp 1 was overtaken by 2
     assert pairs == [2]
     assert sync.dropped == 1
+
+
+def test_a_stop_while_the_node_is_built_is_not_a_failure(monkeypatch) -> None:
+    """Ctrl-C during a node's construction shuts the context down, and rclpy then refuses
+    the rest of it (RCLError: context is invalid): run_node ends quietly, status 0."""
+    from dsm_runtime.node_support import run_node
+    from dsm_runtime.ros import rclpy
+
+    monkeypatch.setenv('DSM_TRANSPORT', 'inprocess')
+
+    def stopped_while_building() -> Node:
+        rclpy.shutdown()  # what rclpy's signal handler does
+        raise RuntimeError("Failed to create publisher: rcl node's context is invalid")
+
+    assert run_node(stopped_while_building, []) == 0
+
+    def broken() -> Node:
+        raise RuntimeError('a real failure')
+
+    with pytest.raises(RuntimeError, match='a real failure'):
+        run_node(broken, [])
