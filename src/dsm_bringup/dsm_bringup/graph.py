@@ -35,15 +35,9 @@ CONTROLLERS = (
               ('/vehicle/odom', '/buffer/pose')),
 )
 
-RECORDED_TOPICS = (
-    '/clock', '/tf', '/vehicle/odom', '/vehicle/track_slip', '/vehicle/tracking_error',
-    '/vehicle/speed_setpoint', '/vehicle/track_cmd', '/riser/state', '/riser/vehicle_wrench',
-    '/riser/markers', '/buffer/pose', '/vessel/odom', '/vessel/setpoint', '/mission/path',
-    '/sim/events',
-)
 LATCHED_TOPICS = ('/mission/path',)
 RECORDER = 'recorder'
-TOPIC_TYPES = {  # the type of each recorded topic (what the live view advertises up front)
+TOPIC_TYPES = {  # every recorded topic and its type (the live view advertises them up front)
     '/clock': 'rosgraph_msgs/msg/Clock', '/tf': 'tf2_msgs/msg/TFMessage',
     '/vehicle/odom': 'nav_msgs/msg/Odometry',
     '/vehicle/track_slip': 'dsm_interfaces/msg/TrackSlip',
@@ -57,6 +51,7 @@ TOPIC_TYPES = {  # the type of each recorded topic (what the live view advertise
     '/vessel/setpoint': 'geometry_msgs/msg/PoseStamped', '/mission/path': 'nav_msgs/msg/Path',
     '/sim/events': 'dsm_interfaces/msg/SimEvent',
 }
+RECORDED_TOPICS = tuple(TOPIC_TYPES)
 
 
 def lockstep_start(readers: int = 1) -> dict[str, list[str]]:
