@@ -8,7 +8,9 @@ sim:
                               #   controllers (the paper's co-simulation step is not given)
     coupling:
       vehicle_dt: 0.01        # s, vehicle physics step (sediment shear stiffness limit > 0.01)
-      riser_dt: 0.05          # s, riser step of the implicit integrator (stable at >= 0.05, riser.md)
+      riser_dt: 0.1           # s, riser step of the implicit integrator: every analysis metric
+                              #   within 1 % of 0.05 s, both 3 cm from 0.02 s (riser.md,
+                              #   step size; bench/step_size_study.py)
       initial_pose: [0.0, 0.0, 0.0]   # m, m, rad: the start of the key-hole path
                                       #   (path_tracker start_x, start_y, start_heading)
       vessel_offset: [-40.0, -60.0]   # m in the vehicle's start frame: 40 m behind, 60 m to

@@ -28,6 +28,9 @@ NODES = (('dsm_sim', 'sim'), ('dsm_sim', 'riser_sim'), ('dsm_control', 'path_tra
          ('dsm_control', 'speed_controller'), ('dsm_control', 'ratio_controller'),
          ('dsm_control', 'vessel_planner'), ('dsm_example_controller', 'ratio_pd'))
 CONFIGS = ('vehicle.yaml', 'riser.yaml', 'control.yaml', 'mission.yaml')
+# what a node logs once it is built: the simulators compile their kernels on a fresh
+# install's first start, and a stop in the middle of that is not what this test checks
+READY = {'sim': 'simulation of', 'riser_sim': 'waiting for vehicle/odom'}
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow, pytest.mark.dds]
 _domains = itertools.count(random.randint(20, 60) * 2)
@@ -90,11 +93,13 @@ def test_colcon_build_puts_dsm_on_path_and_ros2_runs_each_node(ros,
                                      '-r', f'__node:={name}'], domain,
                                     tmp_path / f'{executable}.log')
     try:
-        deadline = time.monotonic() + 120.0
+        deadline = time.monotonic() + 180.0
         seen: set[str] = set()
         while seen != set(processes) and time.monotonic() < deadline:
             listing = ros.run('ros2 node list --no-daemon', domain, timeout=60.0)
             seen = {line.strip('/') for line in listing.stdout.split()} & set(processes)
+            seen -= {f'probe_{executable}' for executable, marker in READY.items()
+                     if marker not in (tmp_path / f'{executable}.log').read_text()}
             for name, process in processes.items():
                 assert process.poll() is None, (tmp_path / f'{name[6:]}.log').read_text()
         assert seen == set(processes), f'not up: {set(processes) - seen}'

@@ -149,10 +149,12 @@ class MessagePackage:
         if name.startswith('__'):
             raise AttributeError(name)
         try:
-            return get_message(f'{self._package}/msg/{name}')
+            cls = get_message(f'{self._package}/msg/{name}')
         except UnknownMessageTypeError:
             raise AttributeError(
                 f"message package '{self._package}' has no message '{name}'") from None
+        setattr(self, name, cls)  # found: later look-ups are plain attribute reads
+        return cls
 
     def __repr__(self) -> str:
         return f'<message package {self._package}>'
@@ -161,13 +163,9 @@ class MessagePackage:
 class MessagePackages:
     """``msgs``: attribute access to message packages (``msgs.dsm_interfaces.TrackCommand``)."""
 
-    def __init__(self) -> None:
-        self._packages: dict[str, MessagePackage] = {}
-
     def __getattr__(self, package: str) -> MessagePackage:
         if package.startswith('__'):
             raise AttributeError(package)
-        found = self._packages.get(package)
-        if found is None:
-            found = self._packages[package] = MessagePackage(package)
+        found = MessagePackage(package)
+        setattr(self, package, found)  # later look-ups are plain attribute reads
         return found

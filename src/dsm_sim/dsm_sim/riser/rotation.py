@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 _SMALL = 1e-8
@@ -80,6 +82,8 @@ def log_so3(r: np.ndarray) -> np.ndarray:
 
 def quaternion_xyzw(r: np.ndarray) -> np.ndarray:
     """Unit quaternions (x, y, z, w), w >= 0, of rotation matrices r (..., 3, 3)."""
+    if r.ndim == 2:
+        return _quaternion_xyzw_one(r)
     m00, m11, m22 = r[..., 0, 0], r[..., 1, 1], r[..., 2, 2]
     q = np.stack(
         (
@@ -94,6 +98,17 @@ def quaternion_xyzw(r: np.ndarray) -> np.ndarray:
     q[..., 1] = np.copysign(q[..., 1], r[..., 0, 2] - r[..., 2, 0])
     q[..., 2] = np.copysign(q[..., 2], r[..., 1, 0] - r[..., 0, 1])
     return q / np.linalg.norm(q, axis=-1, keepdims=True)
+
+
+def _quaternion_xyzw_one(r: np.ndarray) -> np.ndarray:
+    """``quaternion_xyzw`` of one matrix (3, 3), in scalar arithmetic."""
+    (m00, m01, m02), (m10, m11, m12), (m20, m21, m22) = r.tolist()
+    x = math.copysign(0.5 * math.sqrt(max(0.0, 1.0 + m00 - m11 - m22)), m21 - m12)
+    y = math.copysign(0.5 * math.sqrt(max(0.0, 1.0 - m00 + m11 - m22)), m02 - m20)
+    z = math.copysign(0.5 * math.sqrt(max(0.0, 1.0 - m00 - m11 + m22)), m10 - m01)
+    w = 0.5 * math.sqrt(max(0.0, 1.0 + m00 + m11 + m22))
+    norm = math.sqrt(x * x + y * y + z * z + w * w)
+    return np.array([x / norm, y / norm, z / norm, w / norm])
 
 
 def frame_from_axis(axis: np.ndarray) -> np.ndarray:

@@ -36,7 +36,6 @@ class RiserOutputs:
 
     time: float
     positions: np.ndarray
-    orientations: np.ndarray
     rotations: np.ndarray
     joint_positions: np.ndarray
     arc_length: np.ndarray
@@ -50,6 +49,10 @@ class RiserOutputs:
     rigid_angle: float
     rigid_max_tilt: float
     top_angle: float
+
+    @property
+    def orientations(self) -> np.ndarray:
+        return quaternion_xyzw(self.rotations)
 
 
 def _vector(name: str, value: object) -> np.ndarray:
@@ -249,7 +252,6 @@ class RiserSystem:
             [float(top_on_riser @ -axis[0])], forces.tension,
             [float(-forces.bottom_force @ axis[-1])],
         ])
-        quats = quaternion_xyzw(s.rotation)
         hang_off = joints[0]
         chord = s.position[self.buffer_index] - hang_off
         rigid_angle = float(np.arccos(np.clip(-chord[2] / np.linalg.norm(chord), -1.0, 1.0)))
@@ -257,7 +259,6 @@ class RiserSystem:
         return RiserOutputs(
             time=self.time,
             positions=s.position.copy(),
-            orientations=quats,
             rotations=s.rotation.copy(),
             joint_positions=joints,
             arc_length=self.arc_length.copy(),
@@ -266,7 +267,7 @@ class RiserSystem:
             top_force=forces.top_force.copy(),
             vehicle_force=forces.bottom_force.copy(),
             buffer_position=s.position[self.buffer_index].copy(),
-            buffer_orientation=quats[self.buffer_index].copy(),
+            buffer_orientation=quaternion_xyzw(s.rotation[self.buffer_index]),
             module_positions=s.position[[flex_start + h for h in self.module_hosts]].copy(),
             rigid_angle=rigid_angle,
             rigid_max_tilt=float(np.max(_tilt(axis[self.rigid_slice]))),
