@@ -150,8 +150,15 @@ class FuzzyInferenceSystem:
         aggregated = []
         for (order, starts, used), sampled in zip(self._groups, self._sampled_sets, strict=True):
             strength = np.maximum.reduceat(firing[:, order], starts, axis=1)
-            clipped = np.minimum(strength[:, :, None], sampled[used][None, :, :])
-            aggregated.append(clipped.max(axis=1))
+            sets = sampled[used]
+            # max over the used sets of min(strength, set), one set at a time: two (N, points)
+            # arrays instead of an (N, sets, points) one
+            mu = np.minimum(strength[:, :1], sets[0])
+            clipped = np.empty_like(mu)
+            for k in range(1, len(sets)):
+                np.minimum(strength[:, k:k + 1], sets[k], out=clipped)
+                np.maximum(mu, clipped, out=mu)
+            aggregated.append(mu)
         return aggregated
 
     def evaluate(self, x: ArrayLike) -> NDArray[np.float64]:

@@ -8,7 +8,7 @@ from numpy.typing import ArrayLike, NDArray
 from dsm_control.fuzzy.engine import FuzzyInferenceSystem
 from dsm_control.validation import ParameterError, check_int
 
-_CHUNK = 256  # points a batch: the (points, sets, samples) work arrays stay in cache
+_CHUNK = 1024  # points a batch: the (points, samples) work arrays stay in cache
 
 
 class ControlSurface:
