@@ -4,6 +4,7 @@ riser, lift pump, buffer, 300 m flexible riser with buoyancy modules, vehicle to
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -90,6 +91,7 @@ class RiserSystem:
             np.full(n_r, rigid.element_length), [p.pump.length, p.buffer.height],
             np.full(n_f, flex.element_length),
         ])
+        self._gap_limits = 0.25 * self.lengths[:-1]  # a connector open wider is torn apart
         self.rigid_slice = slice(0, n_r)
         self.pump_index = n_r
         self.buffer_index = n_r + 1
@@ -211,24 +213,29 @@ class RiserSystem:
         if self.state is None:
             return
         s = self.state
-        for name in ("position", "rotation", "velocity", "angular_velocity"):
-            if not np.all(np.isfinite(getattr(s, name))):
-                raise PhysicsDivergenceError("riser", f"non-finite {name}")
+        # a sum is finite only if every term is: one test, then the name of the culprit
+        if not math.isfinite(float(s.position.sum() + s.rotation.sum() + s.velocity.sum()
+                                   + s.angular_velocity.sum())):
+            for name in ("position", "rotation", "velocity", "angular_velocity"):
+                if not np.all(np.isfinite(getattr(s, name))):
+                    raise PhysicsDivergenceError("riser", f"non-finite {name}")
+            raise PhysicsDivergenceError("riser", "state beyond the floating-point range")
         forces = self.integrator.forces(s, self.time, self._top, self._bottom)
-        gap = self._joint_gaps()
-        worst = int(np.argmax(gap / self.lengths[:-1]))
-        if gap[worst] > 0.25 * self.lengths[worst]:
-            raise PhysicsDivergenceError(
-                "riser", f"connector {worst} opened by {gap[worst]:.3g} m")
-        if not np.all(np.isfinite(forces.generalized)):
+        ratio = self._joint_gaps() / self._gap_limits
+        worst = int(np.argmax(ratio))
+        if ratio[worst] > 1.0:
+            gap = ratio[worst] * self._gap_limits[worst]
+            raise PhysicsDivergenceError("riser", f"connector {worst} opened by {gap:.3g} m")
+        if not math.isfinite(float(forces.generalized.sum())):
             raise PhysicsDivergenceError("riser", "non-finite loads")
 
     def _joint_gaps(self) -> np.ndarray:
         c = self.model.connectors
         s = self.state
-        pa = s.position[:-1] + np.einsum("nij,nj->ni", s.rotation[:-1], c.anchor_prev)
-        pb = s.position[1:] + np.einsum("nij,nj->ni", s.rotation[1:], c.anchor_next)
-        return np.linalg.norm(pb - pa, axis=1)
+        pa = s.position[:-1] + np.matmul(s.rotation[:-1], c.anchor_prev[:, :, None])[:, :, 0]
+        pb = s.position[1:] + np.matmul(s.rotation[1:], c.anchor_next[:, :, None])[:, :, 0]
+        d = pb - pa
+        return np.sqrt(np.einsum("ij,ij->i", d, d))
 
     # -- outputs ------------------------------------------------------------------------------
     def vehicle_force(self) -> np.ndarray:
