@@ -189,7 +189,7 @@ def test_check_finite_reports_divergence(static_system):
     system.solve_static(VESSEL, TOW)
     system.state.position[100] += 5.0
     system.integrator.reset()
-    with pytest.raises(PhysicsDivergenceError, match="riser"):
+    with pytest.raises(PhysicsDivergenceError, match=r"connector (99|100) opened by 8.66 m"):
         system.check_finite()
     system.state.position[100, 0] = np.nan
     with pytest.raises(PhysicsDivergenceError, match="non-finite position"):
