@@ -275,20 +275,21 @@ class SimNode(rclpy.node.Node):
         stamp = build.stamp_of(ns)
         s = self.system.snapshot()
         self.pub['clock'].publish(build.clock(stamp))
+        # what the controllers answer first: over DDS they work on it while the rest goes out
         odom = build.vehicle_odometry(s, stamp)
-        buffer = build.buffer_pose(s, stamp)
+        self.pub['odom'].publish(odom)
         vessel = build.vessel_odometry(s, stamp)
+        self.pub['vessel'].publish(vessel)
+        buffer = build.buffer_pose(s, stamp)
+        self.pub['buffer'].publish(buffer)
         self.pub['slip'].publish(build.track_slip(s, stamp))
         self.pub['riser'].publish(build.riser_state(s, stamp))
         self.pub['wrench'].publish(build.vehicle_wrench(s, stamp))
-        self.pub['vessel'].publish(vessel)
         self.pub['tf'].publish(build.transforms(s, odom, buffer, vessel))
         if ns >= self.next_markers_ns:
             self.pub['markers'].publish(build.markers(s, stamp, odom, buffer,
                                                       self.buffer_size, self.vehicle_size))
             self.next_markers_ns = ns + round(self.markers_period * NS_PER_S)
-        self.pub['buffer'].publish(buffer)
-        self.pub['odom'].publish(odom)
 
 
 def _parse_counts(items: list[str]) -> list[tuple[str, int]]:
