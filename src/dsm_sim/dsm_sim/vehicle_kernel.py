@@ -26,18 +26,19 @@ def _pressure(s: float, z_max: float, z_low: float, slope: float, modulus: float
 @njit(cache=True)
 def _residual(q: np.ndarray, z_max: np.ndarray, z_low: np.ndarray, slope: np.ndarray,
               modulus: float, n: float, sink_map: np.ndarray, area: float,
-              target: np.ndarray, sinkage: np.ndarray, pressure: np.ndarray) -> np.ndarray:
+              target: np.ndarray, sinkage: np.ndarray, pressure: np.ndarray
+              ) -> tuple[float, float, float]:
     """Force / moment residual at q; leaves the elements' sinkage and pressure."""
-    f = np.zeros(3)
+    f0 = f1 = f2 = 0.0
     for i in range(sinkage.shape[0]):
         s = sink_map[i, 0] * q[0] + sink_map[i, 1] * q[1] + sink_map[i, 2] * q[2]
         p = _pressure(s, z_max[i], z_low[i], slope[i], modulus, n)
         sinkage[i] = s
         pressure[i] = p
-        f[0] += p
-        f[1] += p * -sink_map[i, 2]  # y_i
-        f[2] += p * sink_map[i, 1]   # x_i
-    return area * f - target
+        f0 += p
+        f1 += p * -sink_map[i, 2]  # y_i
+        f2 += p * sink_map[i, 1]   # x_i
+    return area * f0 - target[0], area * f1 - target[1], area * f2 - target[2]
 
 
 @njit(cache=True)
@@ -85,12 +86,13 @@ def vertical_kernel(
     phi = math.nan
     status = NOT_CONVERGED
     floor = max(tangent_floor, 1e-300)
+    q_try = np.empty(3)
     for _ in range(iterations):
         r0, r1, r2 = res[0], res[1], res[2]
         if abs(r0) < tol and abs(r1) < tol_m and abs(r2) < tol_m:
             status = CONVERGED
             break
-        d = np.zeros(6)
+        d0 = d1 = d2 = dxy = dxx = dyy = 0.0
         for i in range(sinkage.shape[0]):
             s = sinkage[i]
             if warm and unloading[i]:
@@ -102,15 +104,15 @@ def vertical_kernel(
             else:
                 k = 0.0
             x, y = sink_map[i, 1], -sink_map[i, 2]
-            d[0] += k
-            d[1] += k * y
-            d[2] += k * x
-            d[3] += k * x * y
-            d[4] += k * x * x
-            d[5] += k * y * y
+            d0 += k
+            d1 += k * y
+            d2 += k * x
+            dxy += k * x * y
+            dxx += k * x * x
+            dyy += k * y * y
         warm = False
-        d0, d1, d2, dxy, dxx, dyy = (area * d[0], area * d[1], area * d[2], area * d[3],
-                                     area * d[4], area * d[5])
+        d0, d1, d2, dxy, dxx, dyy = (area * d0, area * d1, area * d2, area * dxy,
+                                     area * dxx, area * dyy)
         a, b, c = -d0, d2, -d1
         dd, e, f = -d1, dxy, -dyy
         g, h, ii = -d2, dxx, -dxy
@@ -127,7 +129,6 @@ def vertical_kernel(
                              sink_map, area, target)
         descent = -r0 * x0 + r2 * x1 - r1 * x2
         step = 1.0
-        q_try = np.empty(3)
         while True:
             q_try[0] = q[0] + step * x0
             q_try[1] = q[1] + step * x1
@@ -137,11 +138,11 @@ def vertical_kernel(
             if phi_try <= phi + 1e-4 * step * descent + 1e-13 * abs(phi) or step < 1e-3:
                 break
             step *= 0.5
-        q[:] = q_try
+        q[0], q[1], q[2] = q_try[0], q_try[1], q_try[2]
         phi = phi_try
         res = _residual(q, z_max, z_low, slope, modulus, n, sink_map, area, target, sinkage,
                         pressure)
-    residual[:] = res
+    residual[0], residual[1], residual[2] = res
     if status == CONVERGED:
         for i in range(sinkage.shape[0]):
             unloading[i] = z_low[i] < sinkage[i] < z_max[i]
@@ -228,3 +229,4 @@ def renew_kernel(z_max: np.ndarray, inv_xi_fwd: np.ndarray, inv_xi_rev: np.ndarr
         travel = travel_l if i < n_el else travel_r
         k = i if i < n_el else i - n_el
         z_max[i] *= math.exp((inv_xi_fwd[k] if travel >= 0.0 else inv_xi_rev[k]) * -abs(travel))
+
