@@ -17,6 +17,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import kernels
+from . import vehicle_kernel as vk
 from .errors import PhysicsDivergenceError
 from .hydrodynamics import DragTable, FluidResistance, default_table_path
 from .sediment import (
@@ -31,15 +32,6 @@ from .sediment import (
 )
 from .track import drive_step, relaxation_factors, slip_ratio, station_distances
 from .validation import ParameterError, finite
-from .vehicle_kernel import (
-    CONVERGED,
-    SINGULAR,
-    compaction_kernel,
-    memory_kernel,
-    renew_kernel,
-    shear_kernel,
-    vertical_kernel,
-)
 from .vehicle_params import VehicleParams
 
 FloatArray = NDArray[np.float64]
@@ -50,7 +42,8 @@ class VehicleState:
     """Dynamic state. u, v: heading-frame velocity of the body origin (m/s); r: yaw rate
     (rad/s); track_speed: r_s omega of [left, right] (m/s); j: shear displacements,
     row 0 longitudinal j_x (eq. 3), row 1 lateral j_y (eq. 5), shape (2, 2N), m;
-    z_max: previous maximum sinkage of the soil under each element, m."""
+    z_max: previous maximum sinkage of the soil under each element, m. The step's result:
+    the compiled step keeps the state in its own arrays and only publishes it here."""
 
     x: float
     y: float
@@ -117,8 +110,9 @@ class TrackedVehicle:
         self, params: VehicleParams, sediment: SedimentParams, *,
         x: float = 0.0, y: float = 0.0, yaw: float = 0.0, compiled: bool | None = None,
     ) -> None:
-        """``compiled``: the step's inner loops by ``vehicle_kernel`` or (False) by the numpy
-        reference; None: as ``dsm_sim.kernels`` selects."""
+        """``compiled``: the step by ``vehicle_kernel.step_kernel`` or (False) by the numpy
+        reference; None: as ``dsm_sim.kernels`` selects. Both settle the vehicle on the soil
+        at construction with the numpy code."""
         self.compiled = kernels.compiled() if compiled is None else compiled
         self.params = params
         self.sediment = sediment
@@ -170,6 +164,8 @@ class TrackedVehicle:
         self._compaction = (*self._compaction_resistance(memory), 0.0, 0.0)
         self._forces = (0.0,) * 11
         self.max_stable_dt = self._stable_dt()
+        if self.compiled:
+            self._compiled_arrays()
 
     # ----------------------------------------------------------------- inputs
     def set_track_command(self, left: float, right: float) -> None:
@@ -188,13 +184,14 @@ class TrackedVehicle:
             raise ParameterError(
                 f"parameter 'dt' must be in (0, {self.max_stable_dt:.4g}] s "
                 f"(stability limit of the soil shear stiffness), got {dt!r}")
-        st = self.state
-        p = self.params
-        sed = self.sediment
-        n_el = self._n
-        cy, sy = math.cos(st.yaw), math.sin(st.yaw)
         tfx, tfy, tfz = _vector3("tow_force_world", tow_force_world)
         cur_x, cur_y, _ = _vector3("current_world", current_world)
+        if self.compiled:
+            self._step_compiled(dt, tfx, tfy, tfz, cur_x, cur_y)
+            return
+        st = self.state
+        p = self.params
+        cy, sy = math.cos(st.yaw), math.sin(st.yaw)
         tow_x, tow_y = cy * tfx + sy * tfy, -sy * tfx + cy * tfy
         u, v, r = st.u, st.v, st.r
 
@@ -216,14 +213,7 @@ class TrackedVehicle:
         self._area = self._link_area * abs(math.cos(st.pitch) * math.cos(st.roll))
         memory = self._solve_vertical(self._load_targets(tow_x, tow_y, tfz, fluid_x, fluid_y))
 
-        if self.compiled:
-            self._shear = np.empty((2, 2 * n_el))
-            soil_x, soil_y, soil_n = shear_kernel(
-                st.j, self._inv_xi_fwd, self._inv_xi_rev, vt_l, vt_r, dt, u, v, r, self._x,
-                self._y, self._pressure, memory.p_at_max, sed.full_contact_pressure, sed.c,
-                self._tan_phi, self._area, sed.K_omega, sed.K_r, self._damping, self._shear)
-        else:
-            soil_x, soil_y, soil_n = self._shear_forces(memory, vt_l, vt_r, u, v, r, dt)
+        soil_x, soil_y, soil_n = self._shear_forces(memory, vt_l, vt_r, u, v, r, dt)
 
         res_l, res_r = self._compaction_resistance(memory)
         eps = p.resistance_speed_epsilon
@@ -293,9 +283,16 @@ class TrackedVehicle:
         """Per-track and total forces of the last step (of the initial settling before any)."""
         st = self.state
         n_el = self._n
-        normal = self._pressure * self._area
+        if self.compiled:
+            s = self._scalars
+            area = float(s[vk.AREA])
+            forces = tuple(s[vk.FORCES:vk.COMPACTION].tolist())
+            res_l, res_r, comp_l, comp_r = s[vk.COMPACTION:vk.COMPACTION + 4].tolist()
+        else:
+            area, forces = self._area, self._forces
+            res_l, res_r, comp_l, comp_r = self._compaction
+        normal = self._pressure * area
         long_f, lat_f = self._shear[0], self._shear[1]
-        res_l, res_r, comp_l, comp_r = self._compaction
         ground = (st.u - st.r * self._half_gauge, st.u + st.r * self._half_gauge)
         tracks = []
         for k, sl in enumerate((slice(0, n_el), slice(n_el, 2 * n_el))):
@@ -310,7 +307,7 @@ class TrackedVehicle:
                 compaction_resistance=(res_l, res_r)[k],
             ))
         (soil_x, soil_y, soil_n, comp_n, fluid_x, fluid_y, fluid_n,
-         tow_x, tow_y, tow_z, tow_n) = self._forces
+         tow_x, tow_y, tow_z, tow_n) = forces
         return VehicleOutputs(
             left=tracks[0], right=tracks[1],
             soil_force=np.array([soil_x + comp_l + comp_r, soil_y, float(np.sum(normal))]),
@@ -344,6 +341,86 @@ class TrackedVehicle:
                 "vehicle", f"sank deeper than its height at t={st.time:.3f} s: z={st.z:.3g} m")
 
     # ---------------------------------------------------------------- internals
+    def _compiled_arrays(self) -> None:
+        """The compiled step's arrays, from the settled state: scalars, constants and the
+        per-element rows, which state.j, state.z_max, _sinkage, _pressure and _shear then
+        view."""
+        st = self.state
+        p = self.params
+        sed = self.sediment
+        n_el = self._n
+        s = self._scalars = np.zeros(vk.SCALARS)
+        s[:vk.TIME + 1] = (st.x, st.y, st.z, st.roll, st.pitch, st.yaw, st.u, st.v, st.r,
+                           *st.track_speed, st.time)
+        s[vk.Q:vk.Q + 3] = self._q
+        s[vk.Q_LAST:vk.Q_LAST + 3] = self._q_last
+        s[vk.AREA] = self._area
+        s[vk.FORCES:vk.COMPACTION] = self._forces
+        s[vk.COMPACTION:vk.COMPACTION + 4] = self._compaction
+        k = self._constants = np.empty(vk.CONSTANTS)
+        tol = self.NEWTON_TOLERANCE * p.wet_weight
+        for slot, value in (
+            (vk.HALF_GAUGE, self._half_gauge), (vk.DRIVE_TIME, p.drive_time_constant),
+            (vk.MAX_TRACK_SPEED, p.max_track_speed), (vk.MAX_TRACK_ACCEL, p.max_track_accel),
+            (vk.LINK_AREA, self._link_area), (vk.MODULUS, self._modulus), (vk.SOIL_N, sed.n),
+            (vk.FRACTION, sed.unloading_fraction), (vk.TANGENT_FLOOR, self._tangent_floor),
+            (vk.FULL_CONTACT, sed.full_contact_pressure), (vk.COHESION, sed.c),
+            (vk.TAN_PHI, self._tan_phi), (vk.K_OMEGA, sed.K_omega), (vk.K_R, sed.K_r),
+            (vk.DAMPING, self._damping),
+            (vk.COMPACTION_SCALE, p.track_width / (sed.n + 1.0)),
+            (vk.RESISTANCE_EPS, p.resistance_speed_epsilon),
+            (vk.M11, self._m11), (vk.M22, self._m22), (vk.M33, self._m33),
+            (vk.WET_WEIGHT, p.wet_weight), (vk.CG_HEIGHT, p.cg_height), (vk.HEIGHT, p.height),
+            (vk.TOW_X, p.tow_point[0]), (vk.TOW_Y, p.tow_point[1]),
+            (vk.TOW_Z, p.tow_point[2]),
+            (vk.DRAG_Q, 0.5 * self.fluid.water_density * self.fluid.height),
+            (vk.LENGTH, self.fluid.length), (vk.WIDTH, self.fluid.width),
+            (vk.TOL, tol), (vk.TOL_M, tol * 0.5 * p.contact_length),
+            (vk.ITERATIONS, self.NEWTON_ITERATIONS), (vk.MAX_SPEED, self.MAX_SPEED),
+            (vk.MAX_YAW_RATE, self.MAX_YAW_RATE), (vk.MAX_TILT, self.MAX_TILT),
+        ):
+            k[slot] = value
+        e = self._elements = np.zeros((vk.ELEMENT_ROWS, 2 * n_el))
+        e[vk.EX], e[vk.EY] = self._x, self._y
+        e[vk.INV_XI_FWD, :n_el], e[vk.INV_XI_REV, :n_el] = self._inv_xi_fwd, self._inv_xi_rev
+        e[vk.Z_MAX], e[vk.SINKAGE], e[vk.PRESSURE] = st.z_max, self._sinkage, self._pressure
+        e[vk.J_LONG:vk.J_LAT + 1] = st.j
+        st.j, st.z_max = e[vk.J_LONG:vk.J_LAT + 1], e[vk.Z_MAX]
+        self._sinkage, self._pressure = e[vk.SINKAGE], e[vk.PRESSURE]
+        self._shear = e[vk.SHEAR_LONG:vk.SHEAR_LAT + 1]
+        table = self.fluid.table
+        self._drag = (np.array(table.speeds), np.array(table.turn_rates),
+                      np.array([table.c_x, table.c_y, table.c_n]))
+
+    def _step_compiled(self, dt: float, tfx: float, tfy: float, tfz: float, cur_x: float,
+                       cur_y: float) -> None:
+        """``step`` by ``vehicle_kernel.step_kernel``, then the state published; a failed
+        step raises the numpy path's PhysicsDivergenceError."""
+        s = self._scalars
+        status = vk.step_kernel(float(dt), *self._command, tfx, tfy, tfz, cur_x, cur_y, s,
+                                self._constants, self._elements, self._sink_map,
+                                self._unloading, *self._drag)
+        st = self.state
+        (st.x, st.y, st.z, st.roll, st.pitch, st.yaw, st.u, st.v, st.r, left, right,
+         st.time) = s[:vk.TIME + 1].tolist()
+        st.track_speed = (left, right)
+        if status == vk.CONVERGED:
+            return
+        if status == vk.LIFT_OFF:
+            load = self.params.wet_weight - tfz
+            raise PhysicsDivergenceError(
+                "vehicle", f"lift-off at t={st.time:.3f} s: net downward load "
+                f"{load:.4g} N <= 0")
+        if status == vk.SINGULAR:
+            raise PhysicsDivergenceError(
+                "vehicle", f"vertical equilibrium singular at t={st.time:.3f} s (contact lost)")
+        if status == vk.NOT_CONVERGED:
+            raise PhysicsDivergenceError(
+                "vehicle", f"no vertical equilibrium at t={st.time:.3f} s "
+                f"(force residual {s[vk.RESIDUAL]:.3g} N after {self.NEWTON_ITERATIONS} "
+                "iterations)")
+        self.check_finite()
+
     def _stable_dt(self) -> float:
         """Step limit of the explicit body update against the soil shear stiffness at j = 0
         (the stiffest point of eqs. 2, 4), surge / sway and yaw, with the shear damping:
@@ -404,10 +481,6 @@ class TrackedVehicle:
         counted from the end where virgin soil enters (the front when driving forward)."""
         if travel_l == 0.0 and travel_r == 0.0:
             return
-        if self.compiled:
-            renew_kernel(self.state.z_max, self._inv_xi_fwd, self._inv_xi_rev, travel_l,
-                         travel_r)
-            return
         n_el = self._n
         rate = self._rate
         np.multiply(self._inv_xi_fwd if travel_l >= 0.0 else self._inv_xi_rev, -abs(travel_l),
@@ -447,20 +520,12 @@ class TrackedVehicle:
         Sets pressures and sinkages, updates z_max and returns the memory used."""
         st = self.state
         sed = self.sediment
-        if self.compiled:
-            z_low, p_at_max, slope = np.empty((3, 2 * self._n))
-            memory_kernel(st.z_max, self._modulus, sed.n, sed.unloading_fraction, z_low,
-                          p_at_max, slope)
-            memory = SoilMemory(st.z_max, z_low, p_at_max, slope, sed.unloading_fraction)
-        else:
-            memory = SoilMemory.of(st.z_max, self._modulus, sed.n, sed.unloading_fraction)
+        memory = SoilMemory.of(st.z_max, self._modulus, sed.n, sed.unloading_fraction)
         tol = self.NEWTON_TOLERANCE * self.params.wet_weight
         tol_m = tol * 0.5 * self.params.contact_length
         q = self._q
         (z0, a0, b0), (z1, a1, b1) = self._q_last, q
         self._q_last = (z1, a1, b1)
-        if self.compiled:
-            return self._solve_vertical_compiled(memory, target, tol, tol_m, (z0, a0, b0))
         # first guess: damped extrapolation of the last two solutions, unless that is far
         # off (after a jump in the loads), then the last solution
         q[0], q[1], q[2] = 1.8 * z1 - 0.8 * z0, 1.8 * a1 - 0.8 * a0, 1.8 * b1 - 0.8 * b0
@@ -509,34 +574,6 @@ class TrackedVehicle:
         st.roll = math.asin(min(max(float(q[2]) / math.cos(st.pitch), -1.0), 1.0))
         return memory
 
-    def _solve_vertical_compiled(self, memory: SoilMemory, target: tuple[float, float, float],
-                                 tol: float, tol_m: float, q_last: tuple[float, float, float]
-                                 ) -> SoilMemory:
-        """``_solve_vertical`` by ``vehicle_kernel.vertical_kernel``."""
-        st = self.state
-        sed = self.sediment
-        self._sinkage = np.empty(2 * self._n)
-        self._pressure = np.empty(2 * self._n)
-        residual = np.empty(3)
-        status = vertical_kernel(
-            self._q, np.array(q_last), memory.z_max, memory.z_low, memory.unload_slope,
-            memory.p_at_max, sed.unloading_fraction, self._modulus, sed.n, self._tangent_floor,
-            self._sink_map, self._area, np.array(target), self._unloading, tol, tol_m,
-            self.NEWTON_ITERATIONS, self._sinkage, self._pressure, residual)
-        if status == SINGULAR:
-            raise PhysicsDivergenceError(
-                "vehicle", f"vertical equilibrium singular at t={st.time:.3f} s (contact lost)")
-        if status != CONVERGED:
-            raise PhysicsDivergenceError(
-                "vehicle", f"no vertical equilibrium at t={st.time:.3f} s "
-                f"(force residual {residual[0]:.3g} N after {self.NEWTON_ITERATIONS} iterations)")
-        q = self._q
-        np.maximum(st.z_max, self._sinkage, out=st.z_max)
-        st.z = float(q[0])
-        st.pitch = math.asin(min(max(float(q[1]), -1.0), 1.0))
-        st.roll = math.asin(min(max(float(q[2]) / math.cos(st.pitch), -1.0), 1.0))
-        return memory
-
     def _residual(self, q: FloatArray, memory: SoilMemory, target: tuple[float, float, float]
                   ) -> tuple[float, float, float]:
         """Force / moment residual of the vertical equilibrium at q (sum F_n - load, sum
@@ -573,8 +610,6 @@ class TrackedVehicle:
         The work k z^(n+1) / (n+1) is formed as p(z_max) z_max / (n+1), with p(z_max) the
         larger of this step's pressure and the pressure at the old memory."""
         scale = self.params.track_width / (self.sediment.n + 1.0)
-        if self.compiled:
-            return compaction_kernel(self._pressure, memory.p_at_max, self.state.z_max, scale)
         pad = self._energy_pad
         rows = pad[:, 1:]
         np.maximum(self._pressure.reshape(2, self._n), memory.p_at_max.reshape(2, self._n),

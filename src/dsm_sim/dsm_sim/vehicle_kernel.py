@@ -1,8 +1,9 @@
-"""Compiled inner loops of the tracked vehicle's step: the vertical equilibrium (eq. 1,
-Newton with backtracking on the convex potential), the shear displacements and forces
-(eqs. 2-5) and the compaction resistance, element by element. The numpy code in
-``vehicle.py`` and ``sediment.py`` is the reference they are tested against; the formulas
-and the order of the steps are the same."""
+"""The tracked vehicle's step, compiled: ``step_kernel`` runs the whole step of
+``TrackedVehicle`` in one call, with the element loops of the vertical equilibrium (eq. 1,
+Newton with backtracking on the convex potential), the soil memory and its renewal, the
+shear displacements and forces (eqs. 2-5) and the compaction resistance. The numpy code
+in ``vehicle.py``, ``sediment.py``, ``track.py`` and ``hydrodynamics.py`` is the reference
+they are tested against; the formulas and the order of the steps are the same."""
 
 from __future__ import annotations
 
@@ -230,3 +231,214 @@ def renew_kernel(z_max: np.ndarray, inv_xi_fwd: np.ndarray, inv_xi_rev: np.ndarr
         k = i if i < n_el else i - n_el
         z_max[i] *= math.exp((inv_xi_fwd[k] if travel >= 0.0 else inv_xi_rev[k]) * -abs(travel))
 
+
+# ------------------------------------------------------------------ the fused step
+# Slots of the step kernel's scalar array: the state, the vertical unknowns q and their
+# last two values (the Newton start), the load targets and residual, and the last step's
+# results that ``TrackedVehicle.outputs`` reports.
+X, Y, Z, ROLL, PITCH, YAW, U, V, R, TRACK_L, TRACK_R, TIME = range(12)
+Q, Q_LAST, Q_PREV, TARGET, RESIDUAL = 12, 15, 18, 21, 24  # 3 slots each
+AREA = 27
+FORCES = 28      # 11 slots: soil x, y, n; compaction n; fluid x, y, n; tow x, y, z, n
+COMPACTION = 39  # 4 slots: resistance left, right; its force left, right
+SCALARS = 43
+
+# Slots of the step kernel's constants.
+(HALF_GAUGE, DRIVE_TIME, MAX_TRACK_SPEED, MAX_TRACK_ACCEL, LINK_AREA, MODULUS, SOIL_N,
+ FRACTION, TANGENT_FLOOR, FULL_CONTACT, COHESION, TAN_PHI, K_OMEGA, K_R, DAMPING,
+ COMPACTION_SCALE, RESISTANCE_EPS, M11, M22, M33, WET_WEIGHT, CG_HEIGHT, HEIGHT,
+ TOW_X, TOW_Y, TOW_Z, DRAG_Q, LENGTH, WIDTH, TOL, TOL_M, ITERATIONS, MAX_SPEED,
+ MAX_YAW_RATE, MAX_TILT) = range(35)
+CONSTANTS = 35
+
+# Rows of the step kernel's per-element array (2N columns; the inverse station distances
+# fill the first N): geometry, soil memory, shear displacements, the step's results.
+(EX, EY, INV_XI_FWD, INV_XI_REV, Z_MAX, J_LONG, J_LAT, SINKAGE, PRESSURE, SHEAR_LONG,
+ SHEAR_LAT, Z_LOW, P_AT_MAX, UNLOAD_SLOPE) = range(14)
+ELEMENT_ROWS = 14
+
+# step_kernel's status beyond vertical_kernel's: the lift-off of _load_targets, and a
+# state that fails TrackedVehicle.check_finite
+LIFT_OFF, DIVERGED = 3, 4
+
+
+@njit(cache=True)
+def _drive(speed: float, command: float, dt: float, time_constant: float, max_speed: float,
+           max_accel: float) -> float:
+    """``track.drive_step``: first-order lag towards the clamped command, rate limited."""
+    target = min(max(command, -max_speed), max_speed)
+    lagged = target + (speed - target) * math.exp(-dt / time_constant)
+    limit = max_accel * dt
+    return speed + min(max(lagged - speed, -limit), limit)
+
+
+@njit(cache=True)
+def _tilt(pitch: float, roll: float, a: float, b: float, c: float
+          ) -> tuple[float, float, float]:
+    """``vehicle._tilt``: body point (a, b, c) in the heading frame, Ry(pitch) Rx(roll)."""
+    cp, sp, cr, sr = math.cos(pitch), math.sin(pitch), math.cos(roll), math.sin(roll)
+    up = b * sr + c * cr
+    return (a * cp + up * sp, b * cr - c * sr, -a * sp + up * cp)
+
+
+@njit(cache=True)
+def _bracket(grid: np.ndarray, value: float) -> tuple[int, float]:
+    """``hydrodynamics._bracket``: lower grid index and fraction, clamped to the grid."""
+    m = grid.shape[0]
+    if m == 1 or value <= grid[0]:
+        return 0, 0.0
+    if value >= grid[m - 1]:
+        return m - 2, 1.0
+    low, high = 0, m - 1  # grid[low] <= value < grid[high]
+    while high - low > 1:
+        mid = (low + high) // 2
+        if grid[mid] <= value:
+            low = mid
+        else:
+            high = mid
+    return low, (value - grid[low]) / (grid[low + 1] - grid[low])
+
+
+@njit(cache=True)
+def _bilinear(values: np.ndarray, i: int, k: int, fs: float, fr: float) -> float:
+    """``hydrodynamics._bilinear``."""
+    i1 = min(i + 1, values.shape[0] - 1)
+    k1 = min(k + 1, values.shape[1] - 1)
+    low = values[i, k] + fr * (values[i, k1] - values[i, k])
+    high = values[i1, k] + fr * (values[i1, k1] - values[i1, k])
+    return low + fs * (high - low)
+
+
+@njit(cache=True)
+def fluid_kernel(u_rel: float, v_rel: float, yaw_rate: float, speeds: np.ndarray,
+                 turn_rates: np.ndarray, coefficients: np.ndarray, q: float, length: float,
+                 width: float) -> tuple[float, float, float]:
+    """``FluidResistance.forces``: quadratic drag (F_x, F_y, N) in the heading frame with the
+    coefficients (c_x, c_y, c_n) = ``coefficients[:, speed, turn rate]`` interpolated
+    bilinearly; q = rho H / 2."""
+    i, fs = _bracket(speeds, math.hypot(u_rel, v_rel))
+    k, fr = _bracket(turn_rates, abs(yaw_rate))
+    c_x = _bilinear(coefficients[0], i, k, fs, fr)
+    c_y = _bilinear(coefficients[1], i, k, fs, fr)
+    c_n = _bilinear(coefficients[2], i, k, fs, fr)
+    end_speed = 0.5 * yaw_rate * length
+    return (-q * width * c_x * u_rel * abs(u_rel), -q * length * c_y * v_rel * abs(v_rel),
+            -q * length * length * c_n * end_speed * abs(end_speed))
+
+
+@njit(cache=True)
+def step_kernel(
+    dt: float, command_l: float, command_r: float, tfx: float, tfy: float, tfz: float,
+    current_x: float, current_y: float, s: np.ndarray, k: np.ndarray, e: np.ndarray,
+    sink_map: np.ndarray, unloading: np.ndarray, speeds: np.ndarray, turn_rates: np.ndarray,
+    coefficients: np.ndarray,
+) -> int:
+    """``TrackedVehicle.step`` under the world-frame tow force (tfx, tfy, tfz) and current:
+    sprocket drives, soil renewal, fluid forces, vertical equilibrium (eq. 1), shear (eqs.
+    2-5), compaction resistance and the symplectic-Euler body update
+    M nu' + C(nu) nu = tau, in the order of the numpy code. ``s``: scalars (slots X ...),
+    updated; ``k``: constants (slots HALF_GAUGE ...); ``e``: per-element rows (EX ...);
+    ``unloading``: the links on the unloading branch (warm start of the Newton solve).
+    Returns CONVERGED, or the failure: LIFT_OFF, SINGULAR, NOT_CONVERGED (before the
+    body moves) or DIVERGED (after it)."""
+    n_el = e.shape[1] // 2
+    cy, sy = math.cos(s[YAW]), math.sin(s[YAW])
+    tow_x, tow_y = cy * tfx + sy * tfy, -sy * tfx + cy * tfy
+    u, v, r = s[U], s[V], s[R]
+
+    # sprocket drives (lag and limits); the shear equations use the mid-step speed
+    old_l, old_r = s[TRACK_L], s[TRACK_R]
+    new_l = _drive(old_l, command_l, dt, k[DRIVE_TIME], k[MAX_TRACK_SPEED], k[MAX_TRACK_ACCEL])
+    new_r = _drive(old_r, command_r, dt, k[DRIVE_TIME], k[MAX_TRACK_SPEED], k[MAX_TRACK_ACCEL])
+    s[TRACK_L], s[TRACK_R] = new_l, new_r
+    vt_l, vt_r = 0.5 * (old_l + new_l), 0.5 * (old_r + new_r)
+    half_gauge = k[HALF_GAUGE]
+    ground_l = u - r * half_gauge
+    ground_r = u + r * half_gauge
+
+    # soil renewal under the tracks, then sinkage / pitch / roll (eq. 1)
+    inv_fwd, inv_rev = e[INV_XI_FWD, :n_el], e[INV_XI_REV, :n_el]
+    z_max = e[Z_MAX]
+    travel_l, travel_r = ground_l * dt, ground_r * dt
+    if travel_l != 0.0 or travel_r != 0.0:
+        renew_kernel(z_max, inv_fwd, inv_rev, travel_l, travel_r)
+    fluid_x, fluid_y, fluid_n = fluid_kernel(
+        u - (cy * current_x + sy * current_y), v - (cy * current_y - sy * current_x), r,
+        speeds, turn_rates, coefficients, k[DRAG_Q], k[LENGTH], k[WIDTH])
+    pitch, roll = s[PITCH], s[ROLL]
+    area = k[LINK_AREA] * abs(math.cos(pitch) * math.cos(roll))
+    s[AREA] = area
+
+    # load targets (sum F_n, sum F_n y_i, sum F_n x_i), TrackedVehicle._load_targets
+    arm_x, arm_y, arm_z = _tilt(pitch, roll, k[TOW_X], k[TOW_Y], k[TOW_Z])
+    axis_x, axis_y, axis_z = _tilt(pitch, roll, 0.0, 0.0, 1.0)
+    weight = k[WET_WEIGHT]
+    mid = 0.5 * k[HEIGHT]
+    mx = (-weight * k[CG_HEIGHT] * axis_y + arm_y * tfz - arm_z * tow_y
+          - mid * axis_z * fluid_y)
+    my = (weight * k[CG_HEIGHT] * axis_x + arm_z * tow_x - arm_x * tfz
+          + mid * axis_z * fluid_x)
+    if weight - tfz <= 0.0:
+        return LIFT_OFF
+    target = s[TARGET:TARGET + 3]
+    target[0], target[1], target[2] = weight - tfz, -mx, my
+
+    # vertical equilibrium from the last two solutions, TrackedVehicle._solve_vertical
+    modulus, n, fraction = k[MODULUS], k[SOIL_N], k[FRACTION]
+    z_low, p_at_max, slope = e[Z_LOW], e[P_AT_MAX], e[UNLOAD_SLOPE]
+    memory_kernel(z_max, modulus, n, fraction, z_low, p_at_max, slope)
+    q, q_prev = s[Q:Q + 3], s[Q_PREV:Q_PREV + 3]
+    for i in range(3):
+        q_prev[i] = s[Q_LAST + i]
+        s[Q_LAST + i] = q[i]
+    sinkage, pressure = e[SINKAGE], e[PRESSURE]
+    status = vertical_kernel(
+        q, q_prev, z_max, z_low, slope, p_at_max, fraction, modulus, n, k[TANGENT_FLOOR],
+        sink_map, area, target, unloading, k[TOL], k[TOL_M], int(k[ITERATIONS]), sinkage,
+        pressure, s[RESIDUAL:RESIDUAL + 3])
+    if status != CONVERGED:
+        return status
+    for i in range(2 * n_el):
+        z_max[i] = max(z_max[i], sinkage[i])
+    s[Z] = q[0]
+    s[PITCH] = math.asin(min(max(q[1], -1.0), 1.0))
+    s[ROLL] = math.asin(min(max(q[2] / math.cos(s[PITCH]), -1.0), 1.0))
+
+    soil_x, soil_y, soil_n = shear_kernel(
+        e[J_LONG:J_LAT + 1], inv_fwd, inv_rev, vt_l, vt_r, dt, u, v, r, e[EX], e[EY],
+        pressure, p_at_max, k[FULL_CONTACT], k[COHESION], k[TAN_PHI], area, k[K_OMEGA],
+        k[K_R], k[DAMPING], e[SHEAR_LONG:SHEAR_LAT + 1])
+    res_l, res_r = compaction_kernel(pressure, p_at_max, z_max, k[COMPACTION_SCALE])
+    eps = k[RESISTANCE_EPS]
+    comp_l = -res_l * min(max(ground_l / eps, -1.0), 1.0)
+    comp_r = -res_r * min(max(ground_r / eps, -1.0), 1.0)
+    comp_n = half_gauge * (comp_r - comp_l)
+    tow_n = arm_x * tow_y - arm_y * tow_x
+    force_x = soil_x + comp_l + comp_r + fluid_x + tow_x
+    force_y = soil_y + fluid_y + tow_y
+    moment = soil_n + comp_n + fluid_n + tow_n
+    results = (soil_x, soil_y, soil_n, comp_n, fluid_x, fluid_y, fluid_n, tow_x, tow_y, tfz,
+               tow_n, res_l, res_r, comp_l, comp_r)
+    for i in range(15):
+        s[FORCES + i] = results[i]
+
+    # rigid body in the plane, M nu' + C(nu) nu = tau, symplectic Euler
+    m11, m22, m33 = k[M11], k[M22], k[M33]
+    u_new = u + dt * (force_x + m22 * v * r) / m11
+    v_new = v + dt * (force_y - m11 * u * r) / m22
+    r_new = r + dt * (moment - (m22 - m11) * u * v) / m33
+    yaw_mid = s[YAW] + 0.5 * dt * r_new
+    cm, sm = math.cos(yaw_mid), math.sin(yaw_mid)
+    s[X] += dt * (cm * u_new - sm * v_new)
+    s[Y] += dt * (sm * u_new + cm * v_new)
+    s[YAW] += dt * r_new
+    s[U], s[V], s[R] = u_new, v_new, r_new
+    s[TIME] += dt
+
+    # TrackedVehicle.check_finite's conditions
+    if not (math.isfinite(s[X] + s[Y] + s[Z] + s[ROLL] + s[PITCH] + s[YAW] + u_new + v_new
+                          + r_new)
+            and math.hypot(u_new, v_new) <= k[MAX_SPEED] and abs(r_new) <= k[MAX_YAW_RATE]
+            and max(abs(s[PITCH]), abs(s[ROLL])) <= k[MAX_TILT] and -s[Z] <= k[HEIGHT]):
+        return DIVERGED
+    return CONVERGED
