@@ -655,7 +655,9 @@ def _vector3(name: str, value: ArrayLike | None) -> tuple[float, float, float]:
     if value is None:
         return 0.0, 0.0, 0.0
     try:
-        x, y, z = value  # type: ignore[misc]
+        # a 1-d array's tolist: its numbers as Python objects, at a third of the unpacking cost
+        items = value.tolist() if isinstance(value, np.ndarray) and value.ndim == 1 else value
+        x, y, z = items  # type: ignore[misc]
         x, y, z = float(x), float(y), float(z)
     except (TypeError, ValueError):
         raise ParameterError(f"input '{name}' must be 3 finite numbers, got {value!r}") from None
