@@ -42,8 +42,9 @@ class VehicleState:
     """Dynamic state. u, v: heading-frame velocity of the body origin (m/s); r: yaw rate
     (rad/s); track_speed: r_s omega of [left, right] (m/s); j: shear displacements,
     row 0 longitudinal j_x (eq. 3), row 1 lateral j_y (eq. 5), shape (2, 2N), m;
-    z_max: previous maximum sinkage of the soil under each element, m. The step's result:
-    the compiled step keeps the state in its own arrays and only publishes it here."""
+    z_max: previous maximum sinkage of the soil under each element, m. The compiled step
+    keeps the state in its own arrays (j and z_max are views of them) and copies the scalars
+    here after each step: the step's result, not its input."""
 
     x: float
     y: float

@@ -313,9 +313,9 @@ def _bilinear(values: np.ndarray, i: int, k: int, fs: float, fr: float) -> float
 def fluid_kernel(u_rel: float, v_rel: float, yaw_rate: float, speeds: np.ndarray,
                  turn_rates: np.ndarray, coefficients: np.ndarray, q: float, length: float,
                  width: float) -> tuple[float, float, float]:
-    """``FluidResistance.forces``: quadratic drag (F_x, F_y, N) in the heading frame with the
-    coefficients (c_x, c_y, c_n) = ``coefficients[:, speed, turn rate]`` interpolated
-    bilinearly; q = rho H / 2."""
+    """``FluidResistance.forces`` (the fluid resistance of section II-B): quadratic drag
+    (F_x, F_y, N) in the heading frame, the coefficients (c_x, c_y, c_n) of
+    ``coefficients[:, speed, turn rate]`` interpolated bilinearly; q = rho H / 2."""
     i, fs = _bracket(speeds, math.hypot(u_rel, v_rel))
     k, fr = _bracket(turn_rates, abs(yaw_rate))
     c_x = _bilinear(coefficients[0], i, k, fs, fr)
