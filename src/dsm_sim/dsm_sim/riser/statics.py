@@ -20,7 +20,7 @@ from dsm_sim.riser.chain import BlockMatrix, ChainModel, ChainState, EndMotion
 from dsm_sim.riser.integrator import BandedBlockSolver
 from dsm_sim.riser.rotation import log_so3
 
-_RELAX_STEP = 0.2  # s, pseudo-time step of the relaxation
+_RELAX_STEP = 0.8  # s, pseudo-time step of the relaxation (halved while it blows up)
 _RELAX_DAMPING = 0.1  # 1/s, alpha
 _REFRESH_ROTATION = 0.02  # rad a body may turn before the relaxation refreshes K
 _NEWTON_SHIFT = 1e-9
