@@ -119,6 +119,11 @@ def test_three_output_gain_system_equals_skfuzzy_oracle():
     theirs = np.array([oracle((e, a), outs, tables, 101, p)[0] for p in x])
     scale = np.array([0.3, 0.06, 3.0])
     np.testing.assert_allclose(ours / scale, theirs / scale, rtol=1e-6, atol=1e-9)
+    # a single point (aggregated in one broadcast) gives what the batch (set by set) gives
+    batch = fis.aggregate(x[:100])
+    for k, p in enumerate(x[:100]):
+        for one, many in zip(fis.aggregate(p), batch, strict=True):
+            assert np.array_equal(one[0], many[k])
 
 
 @pytest.mark.filterwarnings("ignore::DeprecationWarning")

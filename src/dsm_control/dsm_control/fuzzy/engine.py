@@ -18,6 +18,10 @@ from numpy.typing import ArrayLike, NDArray
 from dsm_control.fuzzy.membership import MembershipBank, MembershipFunction
 from dsm_control.validation import ParameterError, check, check_int
 
+# batches of at least this many points aggregate set by set (large batches: the control
+# surfaces); smaller ones in one broadcast (a controller step's single point)
+_SET_BY_SET = 64
+
 
 @dataclasses.dataclass(frozen=True)
 class FuzzyVariable:
@@ -151,13 +155,16 @@ class FuzzyInferenceSystem:
         for (order, starts, used), sampled in zip(self._groups, self._sampled_sets, strict=True):
             strength = np.maximum.reduceat(firing[:, order], starts, axis=1)
             sets = sampled[used]
-            # max over the used sets of min(strength, set), one set at a time: two (N, points)
-            # arrays instead of an (N, sets, points) one
-            mu = np.minimum(strength[:, :1], sets[0])
-            clipped = np.empty_like(mu)
-            for k in range(1, len(sets)):
-                np.minimum(strength[:, k:k + 1], sets[k], out=clipped)
-                np.maximum(mu, clipped, out=mu)
+            if xs.shape[0] < _SET_BY_SET:
+                mu = np.minimum(strength[:, :, None], sets[None, :, :]).max(axis=1)
+            else:
+                # the same max over the sets of min(strength, set), one set at a time: two
+                # (N, points) arrays instead of an (N, sets, points) one
+                mu = np.minimum(strength[:, :1], sets[0])
+                clipped = np.empty_like(mu)
+                for k in range(1, len(sets)):
+                    np.minimum(strength[:, k:k + 1], sets[k], out=clipped)
+                    np.maximum(mu, clipped, out=mu)
             aggregated.append(mu)
         return aggregated
 
