@@ -423,9 +423,10 @@ def test_killed_controller_is_respawned_in_free_run_and_the_graph_recovers(
         os.kill(victims[0], signal.SIGKILL)
         with probe.changed:
             before = len(probe.stamps) - 1  # the last command seen before the kill
-        # the respawned controller answers again, for more than 3 s of sim time
-        probe.wait_for(lambda s: _recovered(s[before:]) > 3.0,
-                       f'the respawned controller did not answer for 3 s: {log.read_text()}')
+        # the respawned controller answers again, for more than 3 s of sim time in the bag:
+        # seen live for 4 s, as the recorder may miss what is in flight when it is stopped
+        probe.wait_for(lambda s: _recovered(s[before:]) > 4.0,
+                       f'the respawned controller did not answer for 4 s: {log.read_text()}')
         process.send_signal(signal.SIGINT)
         status = process.wait(timeout=WAIT_S)
     finally:
