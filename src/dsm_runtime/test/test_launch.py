@@ -27,6 +27,11 @@ NODE_MODULE = textwrap.dedent('''
         pid_dir = os.environ.get('PID_DIR')
         if pid_dir:
             open(os.path.join(pid_dir, str(os.getpid())), 'w').close()
+        # WAIT_FOR_PIDS=n: act only once n nodes have started (at most 60 s)
+        deadline = time.monotonic() + 60.0
+        while (pid_dir and len(os.listdir(pid_dir)) < int(os.environ.get('WAIT_FOR_PIDS', 0))
+               and time.monotonic() < deadline):
+            time.sleep(0.01)
         mode = os.environ.get('NODE_MODE', 'sleep')
         if mode.startswith('exit'):
             return int(mode[4:])
@@ -147,7 +152,8 @@ def test_required_node_failure_names_it_and_stops_the_rest(tmp_path: Path,
     path = launch_file(tmp_path, '''
         def generate_nodes():
             return [NodeSpec('dsmtestpkg', 'talker', name='sleeper'),
-                    NodeSpec('dsmtestpkg', 'talker', name='bad', env={'NODE_MODE': 'exit3'})]
+                    NodeSpec('dsmtestpkg', 'talker', name='bad',
+                             env={'NODE_MODE': 'exit3', 'WAIT_FOR_PIDS': '2'})]
     ''')
     result = dsm('launch', str(path), '--builtin', '--grace-period', '2',
                  env=environment(package, PID_DIR=str(pids)))
