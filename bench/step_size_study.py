@@ -31,6 +31,7 @@ from figures import print_figures
 
 from dsm_runtime.bag import BagReader
 from dsm_runtime.messages import deserialize
+from dsm_runtime.node_support import stamp_ns
 
 SERIES = {
     '/vehicle/odom': lambda m: (m.pose.pose.position.x, m.pose.pose.position.y,
@@ -56,13 +57,9 @@ def run(bag: Path, riser_dt: float, duration: float) -> float:
 def series(bag: Path) -> dict[str, np.ndarray]:
     """Each compared topic's vectors, ordered by header stamp."""
     by_stamp: dict[str, dict[int, tuple[float, ...]]] = {topic: {} for topic in SERIES}
-    for _, type_name, _, data in BagReader(bag).messages(list(SERIES)):
+    for topic, type_name, _, data in BagReader(bag).messages(list(SERIES)):
         msg = deserialize(data, type_name)
-        stamp = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
-        topic = {'nav_msgs/msg/Odometry': '/vehicle/odom',
-                 'geometry_msgs/msg/PoseStamped': '/buffer/pose',
-                 'geometry_msgs/msg/WrenchStamped': '/riser/vehicle_wrench'}[type_name]
-        by_stamp[topic][stamp] = SERIES[topic](msg)
+        by_stamp[topic][stamp_ns(msg)] = SERIES[topic](msg)
     return {topic: np.array([values[k] for k in sorted(values)])
             for topic, values in by_stamp.items()}
 
