@@ -208,12 +208,16 @@ def test_unknown_plan_is_refused_by_name():
         VesselPlannerParams(plan="drag")
 
 
-def test_hose_force_goal_puts_the_buffer_where_the_pull_vanishes():
+def linear_map_planner(hose_drag: float) -> VesselFollowPlanner:
+    """A hose-force planner on the linear map with zero pull at an 80 m span."""
     b, r, f = linear_map(r0=80.0)
-    params = VesselPlannerParams(plan="hose_force", hose_drag=0.0,
-                                 hose_map_bearing_deg=tuple(b), hose_map_span=tuple(r),
-                                 hose_map_pull=tuple(f), min_span=50.0, max_span=130.0)
-    planner = VesselFollowPlanner(params)
+    return VesselFollowPlanner(VesselPlannerParams(
+        plan="hose_force", hose_drag=hose_drag, hose_map_bearing_deg=tuple(b),
+        hose_map_span=tuple(r), hose_map_pull=tuple(f), min_span=50.0, max_span=130.0))
+
+
+def test_hose_force_goal_puts_the_buffer_where_the_pull_vanishes():
+    planner = linear_map_planner(hose_drag=0.0)
     planner.set_path([(0.0, 0.0), (1.0, 0.0)])  # the vehicle stays at the origin
     goal = planner._plan((0.0, 0.0), (-40.0, -10.0))
     assert math.hypot(*goal) == pytest.approx(80.0, abs=1.0)  # the path point 1 m away
@@ -222,11 +226,7 @@ def test_hose_force_goal_puts_the_buffer_where_the_pull_vanishes():
 def test_expected_drag_moves_the_goal_ahead_until_the_pull_balances_it():
     # pull 100 N/m (r - 80 m) towards the buffer, 2 kN of drag against the travel (+x): the
     # expected force vanishes with the buffer 100 m ahead (pulling) or 60 m behind (pushing)
-    b, r, f = linear_map(r0=80.0)
-    params = VesselPlannerParams(plan="hose_force", hose_drag=2000.0,
-                                 hose_map_bearing_deg=tuple(b), hose_map_span=tuple(r),
-                                 hose_map_pull=tuple(f), min_span=50.0, max_span=130.0)
-    planner = VesselFollowPlanner(params)
+    planner = linear_map_planner(hose_drag=2000.0)
     planner.set_path([(0.0, 0.0), (0.5, 0.0)])
     ahead = planner._plan((0.0, 0.0), (60.0, 10.0))
     assert ahead[0] == pytest.approx(100.0, abs=1.5) and abs(ahead[1]) < 1.5
