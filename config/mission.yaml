@@ -1,5 +1,5 @@
 # The coordinated mining mission of the paper's Section V (ROS 2 parameter file).
-# `dsm run` adds the mode (lockstep / realtime) and what the simulator waits for at start.
+# `dsm run` adds the mode (lockstep / realtime) and what each node waits for at start.
 
 sim:
   ros__parameters:

@@ -7,13 +7,17 @@ ratio_controller``) and keeps its contract (docs/user_nodes.md):
 - it subscribes ``/vehicle/tracking_error`` and ``/vehicle/speed_setpoint``, pairs the two
   by header stamp, and answers each pair with one ``/vehicle/track_cmd`` carrying that same
   stamp: in lockstep the simulator steps only once the command stamped t_k has arrived;
-- the track speeds follow eq. 12 of the paper from the speed V and the ratio i = V_r / V_l.
+- the track speeds follow eq. 12 of the paper from the speed V and the ratio i = V_r / V_l;
+- the first commands wait until ``readers`` subscriptions (the simulator and the recorder)
+  are matched with its publisher: a command sent before would be lost to them, and the
+  lockstep simulator would wait for it in vain.
 
 The law is a proportional-derivative one on the deviation e and the heading error alpha
 around the segment's nominal ratio: i = i0 - k_e e - k_alpha alpha, limited to a band.
 """
 
 import rclpy
+from rclpy.clock import Clock, ClockType
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 
@@ -31,7 +35,12 @@ class RatioPdController(Node):
         self.limit = self.declare_parameter('ratio_limit', 0.5).value
         self.errors: dict[tuple[int, int], TrackingError] = {}
         self.setpoints: dict[tuple[int, int], SpeedSetpoint] = {}
+        self.readers = self.declare_parameter('readers', 2).value
+        self.held: list[TrackCommand] = []
         self.pub = self.create_publisher(TrackCommand, 'vehicle/track_cmd', 10)
+        # a wall-clock timer: the simulation clock stands still while the simulator waits
+        self.hold_timer = self.create_timer(0.02, self._release,
+                                            clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.create_subscription(TrackingError, 'vehicle/tracking_error', self.on_error, 10)
         self.create_subscription(SpeedSetpoint, 'vehicle/speed_setpoint', self.on_setpoint, 10)
 
@@ -65,7 +74,19 @@ class RatioPdController(Node):
             cmd.speed_ratio = speed_ratio(err.e, err.alpha, err.nominal_ratio, self.k_e,
                                           self.k_alpha, self.limit)
         cmd.left_speed, cmd.right_speed = track_speeds(cmd.speed, cmd.speed_ratio)
-        self.pub.publish(cmd)
+        if self.hold_timer is None:
+            self.pub.publish(cmd)
+        else:
+            self.held.append(cmd)
+
+    def _release(self) -> None:
+        if self.pub.get_subscription_count() < self.readers:
+            return
+        self.destroy_timer(self.hold_timer)
+        self.hold_timer = None
+        for cmd in self.held:
+            self.pub.publish(cmd)
+        self.held.clear()
 
 
 def main(args=None) -> None:

@@ -2,37 +2,56 @@
 
 from __future__ import annotations
 
+from collections import Counter
+from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 
 @dataclass(frozen=True)
 class GraphNode:
-    """One node of the mission: its ROS package, executable, class and subscriptions."""
+    """One node of the mission: its ROS package, executable, class, the topics it
+    subscribes (``subscribes_if``: a topic and the boolean parameter that adds it) and the
+    topics it publishes."""
 
     name: str
     package: str
     executable: str
     node_class: str  # 'module:Class', for the in-process run
     subscribes: tuple[str, ...]
+    publishes: tuple[str, ...]
+    subscribes_if: tuple[tuple[str, str], ...] = ()
+
+    def reads(self, flag: Callable[[str, str], bool]) -> tuple[str, ...]:
+        """The topics it subscribes; ``flag(node, parameter)`` is a boolean parameter's value."""
+        return self.subscribes + tuple(topic for topic, name in self.subscribes_if
+                                       if flag(self.name, name))
 
 
+SIM_OUTPUTS = ('/clock', '/tf', '/vehicle/odom', '/vehicle/track_slip', '/riser/state',
+               '/riser/vehicle_wrench', '/riser/markers', '/buffer/pose', '/vessel/odom',
+               '/sim/events')
 SIM = GraphNode('sim', 'dsm_sim', 'sim', 'dsm_sim.nodes.sim:SimNode',
                 ('/vehicle/track_cmd', '/vessel/setpoint', '/vehicle/tracking_error',
-                 '/vehicle/speed_setpoint'))
+                 '/vehicle/speed_setpoint'), SIM_OUTPUTS)
 RISER_SIM = GraphNode('sim', 'dsm_sim', 'riser_sim', 'dsm_sim.nodes.riser_sim:RiserSimNode',
-                      ('/vehicle/odom', '/vessel/setpoint'))
+                      ('/vehicle/odom', '/vessel/setpoint'),
+                      tuple(t for t in SIM_OUTPUTS
+                            if t not in ('/clock', '/vehicle/odom', '/vehicle/track_slip')))
 CONTROLLERS = (
     GraphNode('path_tracker', 'dsm_control', 'path_tracker',
-              'dsm_control.nodes.path_tracker:PathTrackerNode', ('/vehicle/odom',)),
+              'dsm_control.nodes.path_tracker:PathTrackerNode', ('/vehicle/odom',),
+              ('/mission/path', '/vehicle/tracking_error')),
     GraphNode('speed_controller', 'dsm_control', 'speed_controller',
               'dsm_control.nodes.speed_controller:SpeedControllerNode',
-              ('/vehicle/tracking_error',)),
+              ('/vehicle/tracking_error',), ('/vehicle/speed_setpoint',)),
     GraphNode('ratio_controller', 'dsm_control', 'ratio_controller',
               'dsm_control.nodes.ratio_controller:RatioControllerNode',
-              ('/vehicle/tracking_error', '/vehicle/speed_setpoint')),
+              ('/vehicle/tracking_error', '/vehicle/speed_setpoint'), ('/vehicle/track_cmd',)),
     GraphNode('vessel_planner', 'dsm_control', 'vessel_planner',
               'dsm_control.nodes.vessel_planner:VesselPlannerNode',
-              ('/vehicle/odom', '/buffer/pose')),
+              ('/vehicle/odom', '/vessel/odom', '/mission/path'), ('/vessel/setpoint',),
+              (('/buffer/pose', 'use_buffer_feedback'),)),
 )
 
 LATCHED_TOPICS = ('/mission/path',)
@@ -54,21 +73,19 @@ TOPIC_TYPES = {  # every recorded topic and its type (the live view advertises t
 RECORDED_TOPICS = tuple(TOPIC_TYPES)
 
 
-def lockstep_start(readers: int = 1) -> dict[str, list[str]]:
-    """The simulator's lockstep start condition in a mission: every controller by name (a
-    node run in place of one left out carries its name) and the recorder are up, and the
-    recorder has subscribed (``readers``: 2 when the live view's bridge reads too)."""
-    return {'lockstep.wait_for_nodes': [n.name for n in CONTROLLERS] + [RECORDER],
-            'lockstep.wait_subscribers': recorder_only_topics((SIM, *CONTROLLERS),
-                                                              RECORDED_TOPICS, readers)}
-
-
-def recorder_only_topics(nodes: tuple[GraphNode, ...], recorded: tuple[str, ...],
-                         readers: int = 1) -> list[str]:
-    """'topic=N' for each recorded topic no node subscribes: once all of them have a
-    subscriber, the recorder has subscribed (it takes every wanted topic it sees in one pass,
-    and the simulator's topics are the last to appear), so the simulator may start.
-    ``readers`` is 2 when the live view's bridge subscribes to them as well."""
-    consumed = {topic for node in nodes for topic in node.subscribes}
-    return [f'{topic}={readers}' for topic in recorded
-            if topic not in consumed and topic not in LATCHED_TOPICS]
+def lockstep_start(flag: Callable[[str, str], bool], readers: int = 1
+                   ) -> dict[str, dict[str, Any]]:
+    """The lockstep start of a mission, as parameters by node name: the simulator waits for
+    every controller by name (a node run in place of one left out carries its name) and the
+    recorder; the simulator and each controller wait until every publisher has its readers
+    (its subscribers in the graph, as the table of docs/user_nodes.md gives them for a node
+    run in place of a built-in one, and ``readers``: the recorder, and a live view's bridge).
+    ``flag(node, parameter)`` gives a built-in node's boolean parameter (``subscribes_if``).
+    """
+    graph = (SIM, *CONTROLLERS)
+    subscribers = Counter(topic for node in graph for topic in node.reads(flag))
+    start = {node.name: {'lockstep.wait_subscribers': [
+        f'{topic}={readers + subscribers[topic]}' for topic in node.publishes
+        if topic not in LATCHED_TOPICS]} for node in graph}
+    start[SIM.name]['lockstep.wait_for_nodes'] = [n.name for n in CONTROLLERS] + [RECORDER]
+    return start

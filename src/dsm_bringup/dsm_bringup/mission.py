@@ -38,6 +38,7 @@ from dsm_bringup.graph import (
     lockstep_start,
 )
 from dsm_runtime.cli.common import CliError
+from dsm_runtime.params_file import file_parameter
 
 if TYPE_CHECKING:
     from dsm_bringup.foxglove_bridge import FoxgloveBridge, LiveView
@@ -198,7 +199,8 @@ def plan_mission(args: argparse.Namespace) -> MissionPlan:
         if not args.duration > 0:
             raise MissionError(f'--duration must be > 0, got {args.duration}')
         overrides['sim']['duration'] = float(args.duration)
-    duration = float(overrides['sim'].get('duration', _configured(files, 'sim', 'duration')))
+    duration = float(overrides['sim'].get('duration',
+                                          file_parameter(files, 'sim', 'duration', 1100.0)))
     out = args.out or Path('bags') / datetime.datetime.now().strftime('%Y%m%d-%H%M%S_mission')
     _check_output(out)
     if args.vehicle != 'sim':  # the driver's and riser_sim's stamps come from two clocks
@@ -206,7 +208,14 @@ def plan_mission(args: argparse.Namespace) -> MissionPlan:
     if args.vehicle == 'sim':
         sim = overrides['sim']
         sim['mode'] = 'realtime' if realtime else 'lockstep'
-        sim.update(lockstep_start(1 if args.foxglove is None else 2))
+        if not realtime:
+            def flag(node: str, name: str) -> bool:
+                return node in overrides and bool(overrides[node].get(
+                    name, file_parameter(files, node, name, False)))
+
+            start = lockstep_start(flag, 1 if args.foxglove is None else 2)
+            for node, values in overrides.items():
+                values.update(start.get(node, {}))
     return MissionPlan(files, overrides, out, args.inprocess, realtime, duration, nodes,
                        args.vehicle, remaps, frozenset(assigned), user_nodes=user_nodes)
 
@@ -257,17 +266,6 @@ def _realtime(args: argparse.Namespace, mode: Any) -> bool:
     if args.realtime and mode == 'lockstep':
         raise MissionError("-p 'sim.mode:=lockstep' contradicts --realtime")
     return mode == 'realtime'
-
-
-def _configured(files: list[Path], node: str, name: str) -> Any:
-    from dsm_runtime.params_file import load_params_file
-
-    value: Any = 1100.0
-    for path in files:
-        for pattern, params in load_params_file(path):
-            if pattern.strip('/') in (node, '**') and name in params:
-                value = params[name]
-    return value
 
 
 def overrides_file(plan: MissionPlan, directory: Path) -> Path:

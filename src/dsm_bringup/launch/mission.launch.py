@@ -41,6 +41,7 @@ from dsm_bringup.graph import (
     SIM,
     lockstep_start,
 )
+from dsm_runtime.params_file import file_parameter
 
 CONFIG_FILES = ('vehicle.yaml', 'riser.yaml', 'control.yaml', 'mission.yaml')
 
@@ -67,12 +68,15 @@ def _mission(context, *args, **kwargs):
     if unknown:
         raise RuntimeError(f"without: no such node: {', '.join(sorted(unknown))} (nodes: "
                            f"{', '.join(n.name for n in graph)})")
+    start = lockstep_start(lambda node, name: node not in without
+                           and file_parameter(params, node, name, False) is True)
     started = {}
     for node in graph:
         if node.name in without:
             continue
-        extra = [{'duration': duration, 'mode': 'lockstep', **lockstep_start()}] \
-            if node is SIM else []
+        extra = [start[node.name]]
+        if node is SIM:
+            extra.append({'duration': duration, 'mode': 'lockstep'})
         started[node.name] = Node(package=node.package, executable=node.executable,
                                   name=node.name, output='screen',
                                   parameters=[*params, *extra])

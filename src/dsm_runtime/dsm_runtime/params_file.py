@@ -113,6 +113,18 @@ def node_matches(pattern: str, fully_qualified_name: str) -> bool:
     return _pattern_regex(pattern).fullmatch(fully_qualified_name) is not None
 
 
+def file_parameter(paths: list[str] | list[Path], node_name: str, name: str,
+                   default: object) -> object:
+    """The value the parameter files give parameter ``name`` of the node ``/node_name``
+    (the later file wins), or ``default``."""
+    value = default
+    for path in paths:
+        for pattern, params in load_params_file(path):
+            if name in params and node_matches(pattern, f'/{node_name}'):
+                value = params[name]
+    return value
+
+
 def parameter_overrides(arguments: list[RosArguments], node_name: str,
                         namespace: str) -> dict[str, object]:
     """The override values for one node from parameter files and ``-p``, later wins."""

@@ -11,6 +11,7 @@ from dsm_control.path import KeyholePath, PathParams
 from dsm_control.tracking import PathTracker
 from dsm_runtime.geometry import set_quaternion_from_rpy, yaw_from_quaternion
 from dsm_runtime.node_support import declare_dataclass, latched_qos, run_node
+from dsm_runtime.reader_wait import declare_reader_counts, held_publisher
 from dsm_runtime.ros import msgs, rclpy
 
 Odometry = msgs.nav_msgs.Odometry
@@ -32,7 +33,8 @@ class PathTrackerNode(rclpy.node.Node):
         spacing = self.declare_parameter('path_sample_spacing', 0.5).value
         self.tracker = PathTracker(KeyholePath.from_params(params), track_gauge)
         self.path_pub = self.create_publisher(Path, 'mission/path', latched_qos())
-        self.error_pub = self.create_publisher(TrackingError, 'vehicle/tracking_error', 10)
+        self.error_pub = held_publisher(self, self.create_publisher(
+            TrackingError, 'vehicle/tracking_error', 10), declare_reader_counts(self))
         self.create_subscription(Odometry, 'vehicle/odom', self.on_odom, 10)
         self.path_pub.publish(self.path_message(spacing))
         self.get_logger().info(

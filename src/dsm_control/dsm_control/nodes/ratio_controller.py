@@ -16,6 +16,7 @@ from dsm_control.ratio import (
     RatioControllerParams,
 )
 from dsm_runtime.node_support import ExactTimeSync, declare_dataclass, run_node, stamp_ns
+from dsm_runtime.reader_wait import declare_reader_counts, held_publisher
 from dsm_runtime.ros import msgs, rclpy
 
 TrackingError = msgs.dsm_interfaces.TrackingError
@@ -34,7 +35,8 @@ class RatioControllerNode(rclpy.node.Node):
                            else FuzzyAdaptivePidRatioController(params))
         self.first_step = self.declare_parameter('first_step', 0.1).value
         self.last_stamp: int | None = None
-        self.pub = self.create_publisher(TrackCommand, 'vehicle/track_cmd', 10)
+        self.pub = held_publisher(self, self.create_publisher(
+            TrackCommand, 'vehicle/track_cmd', 10), declare_reader_counts(self))
         self.sync = ExactTimeSync(2, self.on_pair)
         self.create_subscription(TrackingError, 'vehicle/tracking_error',
                                  lambda m: self.sync.add(0, m), 10)

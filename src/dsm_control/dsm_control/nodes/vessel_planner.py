@@ -22,6 +22,7 @@ from dsm_runtime.node_support import (
     run_node,
     stamp_ns,
 )
+from dsm_runtime.reader_wait import declare_reader_counts, held_publisher
 from dsm_runtime.ros import msgs, rclpy
 
 Odometry = msgs.nav_msgs.Odometry
@@ -38,7 +39,8 @@ class VesselPlannerNode(rclpy.node.Node):
         self.frame_id = self.declare_parameter('frame_id', 'map').value
         use_buffer = self.declare_parameter('use_buffer_feedback', False).value
         pair = self.declare_parameter('pair_by_stamp', True).value
-        self.pub = self.create_publisher(PoseStamped, 'vessel/setpoint', 10)
+        self.pub = held_publisher(self, self.create_publisher(
+            PoseStamped, 'vessel/setpoint', 10), declare_reader_counts(self))
         self.latest: dict[str, object] = {}
         self.pending: tuple[Odometry, Odometry | None, PoseStamped | None] | None = None
         if self.planner.wants_path:

@@ -1,6 +1,8 @@
 """sim: the coupled vehicle-riser-vessel simulator node.
 
-Lockstep (default): the state stamped t_k is published, then the node waits for
+Lockstep (default): once the nodes of ``lockstep.wait_for_nodes`` are up and each writer has
+the readers ``lockstep.wait_subscribers`` gives it (dsm_runtime.reader_wait), and
+``lockstep.settle_time`` later, the state stamped t_k is published, then the node waits for
 ``vehicle/track_cmd`` and ``vessel/setpoint`` stamped t_k, integrates to t_{k+1} and publishes
 ``/clock`` and the next state. A command missing for ``lockstep.timeout`` s of wall time is an
 error event: tracks stopped, the event recorded, the run ended with status 3 naming the
@@ -15,6 +17,7 @@ import math
 import time
 
 from dsm_runtime.node_support import NodeConfigError, declare_dataclass, run_node, stamp_ns
+from dsm_runtime.reader_wait import declare_reader_counts
 from dsm_runtime.ros import msgs, rclpy
 from dsm_sim.driver_contract import DriverContract
 from dsm_sim.errors import PhysicsDivergenceError
@@ -69,8 +72,7 @@ class SimNode(rclpy.node.Node):
         self.peers = list(self.declare_parameter(
             'lockstep.wait_for_nodes',
             ['path_tracker', 'speed_controller', 'ratio_controller', 'vessel_planner']).value)
-        self.wait_subscribers = _parse_counts(self.declare_parameter(
-            'lockstep.wait_subscribers', ['']).value)
+        self.wait_subscribers = declare_reader_counts(self)
         self.settle_time = self.declare_parameter('lockstep.settle_time', 0.5).value
         self.command_timeout = self.declare_parameter('realtime.command_timeout', 1.0).value
         self.markers_period = self.declare_parameter('markers_period', 1.0).value
@@ -92,6 +94,7 @@ class SimNode(rclpy.node.Node):
 
         self.pub = {name: self.create_publisher(kind, topic, 10) for name, kind, topic in (
             *build.VEHICLE_OUTPUTS, *build.RISER_OUTPUTS)}
+        self.publishers_by_topic = {pub.topic_name: pub for pub in self.pub.values()}
         self.gate = LockstepGate((TRACK_CMD, VESSEL_SETPOINT))
         self.last_seen: dict[str, int] = {}
         self.latest = {TRACK_CMD: None, VESSEL_SETPOINT: None}
@@ -158,10 +161,10 @@ class SimNode(rclpy.node.Node):
             return
         if self.phase == 'peers':
             present = set(self.get_node_names())
+            readers = {topic: self._readers(topic) for topic in self.wait_subscribers}
             missing = [p for p in self.peers if p not in present] + [
-                f'{topic} ({self.count_subscribers(topic)}/{count} subscribers)'
-                for topic, count in self.wait_subscribers
-                if self.count_subscribers(topic) < count]
+                f'{topic} ({readers[topic]}/{count} subscribers)'
+                for topic, count in self.wait_subscribers.items() if readers[topic] < count]
             if not missing:
                 self.phase, self.phase_since = 'settle', wall
             elif wall - self.phase_since > self.start_timeout:
@@ -173,6 +176,13 @@ class SimNode(rclpy.node.Node):
             self._await()
         elif self.phase == 'waiting' and wall - self.phase_since > self.timeout:
             self._lockstep_timeout()
+
+    def _readers(self, topic: str) -> int:
+        """Readers matched with this node's writer of ``topic``; for a topic it does not
+        publish, the subscribers of the graph."""
+        publisher = self.publishers_by_topic.get(topic)
+        return (self.count_subscribers(topic) if publisher is None
+                else publisher.get_subscription_count())
 
     def _await(self) -> None:
         self.phase, self.phase_since = 'waiting', time.monotonic()
@@ -290,20 +300,6 @@ class SimNode(rclpy.node.Node):
             self.pub['markers'].publish(build.markers(s, stamp, odom, buffer,
                                                       self.buffer_size, self.vehicle_size))
             self.next_markers_ns = ns + round(self.markers_period * NS_PER_S)
-
-
-def _parse_counts(items: list[str]) -> list[tuple[str, int]]:
-    """['/vehicle/odom=3', ...] -> [('/vehicle/odom', 3), ...]; '' entries are ignored."""
-    counts = []
-    for item in items:
-        if not item:
-            continue
-        topic, sep, count = item.rpartition('=')
-        if not sep or not topic or not count.isdigit():
-            raise NodeConfigError(
-                f"parameter 'lockstep.wait_subscribers': '{item}' is not 'topic=count'")
-        counts.append((topic, int(count)))
-    return counts
 
 
 def main(args=None) -> int:
