@@ -114,7 +114,7 @@ CLI_CASES = [
      'malformed YAML for std_msgs/msg/String values'),
     ('missing-bag-info', ('bag', 'info', '{tmp}/nobag'), "bag '{tmp}/nobag' does not exist"),
     ('missing-bag-analyze', ('analyze', '{tmp}/nobag'), "bag '{tmp}/nobag' does not exist"),
-    ('animation-without-riser-state', ('analyze', '{odom_bag}', '--animate', '{tmp}/film.mp4'),
+    ('animation-without-riser-state', ('analyze', '{odom_bag}', '--animate', '{tmp}/film.gif'),
      "bag '{odom_bag}' has no /riser/state messages: nothing to animate"),
     ('animation-unknown-file-type', ('analyze', '{odom_bag}', '--animate', '{tmp}/film.avi'),
      "animation '{tmp}/film.avi': unknown file type '.avi' (use .mp4 or .gif)"),
