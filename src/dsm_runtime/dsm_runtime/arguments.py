@@ -21,9 +21,10 @@ class RuntimeConfigError(ValueError):
     """A bad command line, parameter file or parameter value; the message names it."""
 
 
-class RosYamlLoader(yaml.SafeLoader):
-    """PyYAML's safe loader, also reading exponent floats without a dot ('9.5e4', '1e-3')
-    as numbers, like the YAML 1.2 parser of rcl."""
+class RosYamlLoader(yaml.CSafeLoader if yaml.__with_libyaml__ else yaml.SafeLoader):
+    """PyYAML's safe loader (on libyaml where PyYAML has it: 10x faster), also reading
+    exponent floats without a dot ('9.5e4', '1e-3') as numbers, like the YAML 1.2 parser of
+    rcl."""
 
 
 RosYamlLoader.add_implicit_resolver(
