@@ -28,7 +28,8 @@ sim:
     lockstep:
       timeout: 10.0           # s of wall time to wait for the commands of one step
       start_timeout: 120.0    # s of wall time to wait for the other nodes at start
-      settle_time: 0.5        # s after all nodes are seen, before the first state
+      settle_time: 0.5        # s after all nodes are seen, before the first state (`dsm run
+                              #   --inprocess`: 0, nothing to discover)
     realtime:
       command_timeout: 1.0    # s without a track command before the tracks stop
     markers_period: 1.0       # s of sim time between /riser/markers messages

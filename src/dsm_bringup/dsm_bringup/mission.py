@@ -216,6 +216,8 @@ def plan_mission(args: argparse.Namespace) -> MissionPlan:
             start = lockstep_start(flag, 1 if args.foxglove is None else 2)
             for node, values in overrides.items():
                 values.update(start.get(node, {}))
+            if args.inprocess:  # every endpoint is matched when it is created
+                sim.setdefault('lockstep.settle_time', 0.0)
     return MissionPlan(files, overrides, out, args.inprocess, realtime, duration, nodes,
                        args.vehicle, remaps, frozenset(assigned), user_nodes=user_nodes)
 

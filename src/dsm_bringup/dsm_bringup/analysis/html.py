@@ -14,9 +14,10 @@ from dsm_bringup.analysis.report import check_targets, lines_are_better
 from dsm_runtime.arguments import ros_yaml_load
 
 NOT_METRICS = ('run', 'events', 'plots', 'bag_warnings', 'analysis_s')
-# set by `dsm run` on every mission (the mode, shown under Run; what the simulator waits
-# for at start)
-MISSION_PLUMBING = ('mode', 'lockstep.wait_for_nodes', 'lockstep.wait_subscribers')
+# set by `dsm run` on every mission (the mode, shown under Run; what the nodes wait for at
+# start)
+MISSION_PLUMBING = ('mode', 'lockstep.wait_for_nodes', 'lockstep.wait_subscribers',
+                    'lockstep.settle_time')
 EVENT_LEVELS = ('info', 'warn', 'error')
 SECTION_HEADER = re.compile(r'^# (\S+\.ya?ml)$', re.MULTILINE)
 
