@@ -29,6 +29,7 @@ MODULES = {
     'yaml': ('PyYAML', 'python3-yaml'),
     'matplotlib': ('matplotlib', 'python3-matplotlib'),
     'zstandard': ('zstandard', 'python3-zstandard'),
+    'joblib': ('joblib', 'python3-joblib'),
     'rosbags': ('rosbags', 'python3-rosbags-pip'),  # rosdep/dsm.yaml
     'mcap': ('mcap', 'python3-mcap-pip'),
     'cyclonedds': ('cyclonedds', 'python3-cyclonedds-pip'),

@@ -21,6 +21,7 @@ setup(
         'mcap>=1.2,<2',
         'zstandard>=0.22,<1',
         'cyclonedds>=0.10.5,<12',
+        'joblib>=1.3,<2',
     ],
     extras_require={'test': ['pytest>=8,<10', 'ruff>=0.5']},
     zip_safe=True,

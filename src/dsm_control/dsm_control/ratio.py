@@ -20,6 +20,7 @@ from dsm_control import tracking
 from dsm_control.fuzzy import (
     ControlSurface,
     FuzzyInferenceSystem,
+    Memo,
     RuleBase,
     seven_set_variable,
 )
@@ -167,10 +168,12 @@ def track_speeds(speed: float, ratio: float, max_track_speed: float) -> tuple[fl
 class FuzzyAdaptivePidRatioController:
     """delta_i by a PID whose gains are retuned every step by fuzzy rules on (e, alpha)."""
 
-    def __init__(self, params: RatioControllerParams | None = None) -> None:
+    def __init__(self, params: RatioControllerParams | None = None,
+                 memo: Memo | None = None) -> None:
+        """``memo``: a caching decorator for the control surface (ControlSurface)."""
         self.params = params or RatioControllerParams()
         self.system = gain_tuning_system(self.params)
-        self.surface = (ControlSurface(self.system, self.params.surface_resolution)
+        self.surface = (ControlSurface(self.system, self.params.surface_resolution, memo)
                         if self.params.use_surface else None)
         self.ratio_max = tracking.nominal_ratio(self.params.min_turn_radius,
                                                 self.params.track_gauge)

@@ -9,6 +9,7 @@ from typing import Any
 from dsm_control.fuzzy import (
     ControlSurface,
     FuzzyInferenceSystem,
+    Memo,
     RuleBase,
     seven_set_variable,
     seven_triangle_output,
@@ -86,10 +87,12 @@ def speed_system(params: SpeedControllerParams) -> FuzzyInferenceSystem:
 class FuzzySpeedController:
     """V = fuzzy(e, alpha), Table 2: fastest when the look-ahead error e + alpha is small."""
 
-    def __init__(self, params: SpeedControllerParams | None = None) -> None:
+    def __init__(self, params: SpeedControllerParams | None = None,
+                 memo: Memo | None = None) -> None:
+        """``memo``: a caching decorator for the control surface (ControlSurface)."""
         self.params = params or SpeedControllerParams()
         self.system = speed_system(self.params)
-        self.surface = (ControlSurface(self.system, self.params.surface_resolution)
+        self.surface = (ControlSurface(self.system, self.params.surface_resolution, memo)
                         if self.params.use_surface else None)
 
     def compute(self, e: float, alpha: float) -> float:

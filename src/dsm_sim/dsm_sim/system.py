@@ -22,6 +22,7 @@ import numpy as np
 
 from dsm_sim.errors import PhysicsDivergenceError
 from dsm_sim.riser import RiserOutputs, RiserParams, RiserSystem
+from dsm_sim.riser.statics import Memo
 from dsm_sim.sediment import SedimentParams
 from dsm_sim.validation import ParameterError, finite, positive
 from dsm_sim.vehicle import TrackedVehicle, VehicleOutputs
@@ -104,12 +105,13 @@ class TowedRiser:
     pose moves the tow point)."""
 
     def __init__(self, riser: RiserParams, vessel: VesselParams, vessel_xy_heading:
-                 tuple[float, float, float], tow_position: np.ndarray, riser_dt: float) -> None:
+                 tuple[float, float, float], tow_position: np.ndarray, riser_dt: float,
+                 memo: Memo | None = None) -> None:
         self.riser_dt = riser_dt
         self.vessel = Vessel(vessel, *vessel_xy_heading)
         self.riser = RiserSystem(riser)
         try:
-            self.riser.solve_static(self.vessel.position(), tow_position)
+            self.riser.solve_static(self.vessel.position(), tow_position, memo)
         except PhysicsDivergenceError as exc:
             modules = ", ".join(f"{m.arc_position:g} m / {m.buoyancy:g} N" for m in riser.modules)
             raise ParameterError(
@@ -159,7 +161,9 @@ class MiningSystem:
     """Vehicle + riser + vessel; ``advance`` integrates a span under held commands."""
 
     def __init__(self, vehicle: VehicleParams, sediment: SedimentParams, riser: RiserParams,
-                 vessel: VesselParams, coupling: CouplingParams) -> None:
+                 vessel: VesselParams, coupling: CouplingParams,
+                 memo: Memo | None = None) -> None:
+        """``memo``: a caching decorator for the riser's static solution."""
         self.coupling = coupling
         self.depth = riser.ocean.water_depth
         x, y, yaw = coupling.initial_pose
@@ -171,7 +175,7 @@ class MiningSystem:
         ox, oy = coupling.vessel_offset
         c, s = math.cos(yaw), math.sin(yaw)
         self.towed = TowedRiser(riser, vessel, (x + c * ox - s * oy, y + s * ox + c * oy, yaw),
-                                self._tow_position(), coupling.riser_dt)
+                                self._tow_position(), coupling.riser_dt, memo)
         self.vessel, self.riser = self.towed.vessel, self.towed.riser
         self._substeps = round(coupling.riser_dt / coupling.vehicle_dt)
         self._riser_force = self.riser.vehicle_force()

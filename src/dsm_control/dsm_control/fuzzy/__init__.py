@@ -3,7 +3,7 @@
 from dsm_control.fuzzy.engine import FuzzyInferenceSystem, FuzzyVariable, RuleBase, centroid
 from dsm_control.fuzzy.membership import MembershipFunction, gaussmf, smf, trapmf, trimf, zmf
 from dsm_control.fuzzy.partition import SEVEN_TERMS, seven_set_variable, seven_triangle_output
-from dsm_control.fuzzy.surface import ControlSurface
+from dsm_control.fuzzy.surface import ControlSurface, Memo
 
 __all__ = [
     "SEVEN_TERMS",
@@ -11,6 +11,7 @@ __all__ = [
     "FuzzyInferenceSystem",
     "FuzzyVariable",
     "MembershipFunction",
+    "Memo",
     "RuleBase",
     "centroid",
     "gaussmf",

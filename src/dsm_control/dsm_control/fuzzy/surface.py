@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from typing import Any
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
@@ -11,24 +14,35 @@ from dsm_control.validation import ParameterError, check_int
 _CHUNK = 1024  # points a batch: the (points, samples) work arrays stay in cache
 
 
+Memo = Callable[[Callable[..., Any]], Callable[..., Any]]
+
+
+def tabulate(system: FuzzyInferenceSystem, resolution: int) -> NDArray[np.float64]:
+    """Outputs of ``system`` on the ``resolution`` x ``resolution`` grid spanning its two
+    input universes: shape (n_outputs, resolution, resolution)."""
+    first, second = system.inputs
+    mesh1, mesh2 = np.meshgrid(np.linspace(first.low, first.high, resolution),
+                               np.linspace(second.low, second.high, resolution), indexing="ij")
+    points = np.column_stack([mesh1.ravel(), mesh2.ravel()])
+    values = np.vstack([system.evaluate(points[k:k + _CHUNK])
+                        for k in range(0, len(points), _CHUNK)])
+    return values.T.reshape(len(system.outputs), resolution, resolution)
+
+
 class ControlSurface:
     """Outputs of ``system`` tabulated on a ``resolution`` x ``resolution`` grid spanning both
-    input universes; queries are clamped to the universes like the full inference."""
+    input universes; queries are clamped to the universes like the full inference. ``memo``
+    (a caching decorator, as dsm_runtime.startup_cache gives) keeps the table across runs."""
 
-    def __init__(self, system: FuzzyInferenceSystem, resolution: int = 361) -> None:
+    def __init__(self, system: FuzzyInferenceSystem, resolution: int = 361,
+                 memo: Memo | None = None) -> None:
         if len(system.inputs) != 2:
             raise ParameterError(
                 f"a control surface needs a two-input system, got {len(system.inputs)} inputs"
             )
         self.resolution = check_int("surface_resolution", resolution, 2)
         first, second = system.inputs
-        self._g1 = np.linspace(first.low, first.high, self.resolution)
-        self._g2 = np.linspace(second.low, second.high, self.resolution)
-        mesh1, mesh2 = np.meshgrid(self._g1, self._g2, indexing="ij")
-        points = np.column_stack([mesh1.ravel(), mesh2.ravel()])
-        values = np.vstack([system.evaluate(points[k:k + _CHUNK])
-                            for k in range(0, len(points), _CHUNK)])
-        self.values = values.T.reshape(len(system.outputs), self.resolution, self.resolution)
+        self.values = (tabulate if memo is None else memo(tabulate))(system, self.resolution)
         self._low1, self._low2 = first.low, second.low
         self._step1 = (first.high - first.low) / (self.resolution - 1)
         self._step2 = (second.high - second.low) / (self.resolution - 1)

@@ -18,6 +18,7 @@ from dsm_control.ratio import (
 from dsm_runtime.node_support import ExactTimeSync, declare_dataclass, run_node, stamp_ns
 from dsm_runtime.reader_wait import declare_reader_counts, held_publisher
 from dsm_runtime.ros import msgs, rclpy
+from dsm_runtime.startup_cache import memo
 
 TrackingError = msgs.dsm_interfaces.TrackingError
 SpeedSetpoint = msgs.dsm_interfaces.SpeedSetpoint
@@ -32,7 +33,7 @@ class RatioControllerNode(rclpy.node.Node):
         params = declare_dataclass(self, '', RatioControllerParams)
         self.enhanced = params.controller_mode == 'enhanced'
         self.controller = (CurvatureFeedforwardRatioController(params) if self.enhanced
-                           else FuzzyAdaptivePidRatioController(params))
+                           else FuzzyAdaptivePidRatioController(params, memo()))
         self.first_step = self.declare_parameter('first_step', 0.1).value
         self.last_stamp: int | None = None
         self.pub = held_publisher(self, self.create_publisher(

@@ -10,6 +10,7 @@ from dsm_control.speed import FuzzySpeedController, SpeedControllerParams
 from dsm_runtime.node_support import declare_dataclass, run_node
 from dsm_runtime.reader_wait import declare_reader_counts, held_publisher
 from dsm_runtime.ros import msgs, rclpy
+from dsm_runtime.startup_cache import memo
 
 TrackingError = msgs.dsm_interfaces.TrackingError
 SpeedSetpoint = msgs.dsm_interfaces.SpeedSetpoint
@@ -21,7 +22,7 @@ class SpeedControllerNode(rclpy.node.Node):
     def __init__(self, **kwargs) -> None:
         super().__init__('speed_controller', **kwargs)
         self.controller = FuzzySpeedController(
-            declare_dataclass(self, '', SpeedControllerParams))
+            declare_dataclass(self, '', SpeedControllerParams), memo())
         self.pub = held_publisher(self, self.create_publisher(
             SpeedSetpoint, 'vehicle/speed_setpoint', 10), declare_reader_counts(self))
         self.create_subscription(TrackingError, 'vehicle/tracking_error', self.on_error, 10)

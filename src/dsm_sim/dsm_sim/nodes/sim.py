@@ -19,6 +19,7 @@ import time
 from dsm_runtime.node_support import NodeConfigError, declare_dataclass, run_node, stamp_ns
 from dsm_runtime.reader_wait import declare_reader_counts
 from dsm_runtime.ros import msgs, rclpy
+from dsm_runtime.startup_cache import memo
 from dsm_sim.driver_contract import DriverContract
 from dsm_sim.errors import PhysicsDivergenceError
 from dsm_sim.nodes import sim_messages as build
@@ -83,7 +84,7 @@ class SimNode(rclpy.node.Node):
                 vehicle, declare_dataclass(self, 'sediment', SedimentParams),
                 declare_dataclass(self, 'riser', RiserParams),
                 declare_dataclass(self, 'vessel', VesselParams),
-                declare_dataclass(self, 'coupling', CouplingParams))
+                declare_dataclass(self, 'coupling', CouplingParams), memo())
         except PhysicsDivergenceError as exc:
             raise NodeConfigError(f'initial state: {exc}') from None
         except ValueError as exc:

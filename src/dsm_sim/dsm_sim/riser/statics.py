@@ -11,7 +11,9 @@ relaxation if a Newton step increases the residual.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -25,6 +27,8 @@ _RELAX_DAMPING = 0.1  # 1/s, alpha
 _REFRESH_ROTATION = 0.02  # rad a body may turn before the relaxation refreshes K
 _NEWTON_SHIFT = 1e-9
 _KINETIC = True  # relative diagonal shift of Newton's matrix
+
+Memo = Callable[[Callable[..., Any]], Callable[..., Any]]  # a caching decorator
 
 
 @dataclass

@@ -17,7 +17,7 @@ from dsm_sim.riser.integrator import ThetaIntegrator
 from dsm_sim.riser.loads import AiryWave, CurrentProfile, SeabedContact, SeaState
 from dsm_sim.riser.params import RiserParams
 from dsm_sim.riser.rotation import frame_from_axis, quaternion_xyzw, transported_frames
-from dsm_sim.riser.statics import solve_static
+from dsm_sim.riser.statics import Memo, solve_static
 from dsm_sim.validation import ParameterError
 
 
@@ -177,16 +177,19 @@ class RiserSystem:
         return ChainState(centres, transported_frames(joints[1:] - joints[:-1]), zeros,
                           zeros.copy())
 
-    def solve_static(self, vessel_position: np.ndarray, tow_position: np.ndarray) -> None:
+    def solve_static(self, vessel_position: np.ndarray, tow_position: np.ndarray,
+                     memo: Memo | None = None) -> None:
         """Static equilibrium (current, no waves) for the given hang-off and tow points,
-        starting from the current state if there is one, else from ``initial_shape``."""
+        starting from the current state if there is one, else from ``initial_shape``.
+        ``memo``: a caching decorator (as dsm_runtime.startup_cache gives) for the solution."""
         vp = _vector("vessel_position", vessel_position)
         tp = _vector("tow_position", tow_position)
         self._top, self._bottom = EndMotion(vp), EndMotion(tp)
         guess = self.state if self.state is not None else self.initial_shape(vp, tp)
-        result = solve_static(self.model, guess, self._top, self._bottom,
-                              tolerance=self.params.integrator.static_tolerance,
-                              max_iterations=self.params.integrator.static_max_iterations)
+        solve = solve_static if memo is None else memo(solve_static)
+        result = solve(self.model, guess, self._top, self._bottom,
+                       tolerance=self.params.integrator.static_tolerance,
+                       max_iterations=self.params.integrator.static_max_iterations)
         self.state = result.state
         self.static_iterations = result.iterations
         self.integrator.reset()
