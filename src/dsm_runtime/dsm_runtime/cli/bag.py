@@ -19,6 +19,9 @@ from dsm_runtime.params_file import yaml_error_line
 
 from .common import CliError, resolve_topic, runtime, spin_until
 
+DRAIN_ROUND = 100  # callbacks run between two looks at the recorder's message count
+DRAIN_LIMIT = 1.0  # s the recorder goes on writing what has arrived after a stop
+
 
 def parse_custom_data(items: list[str]) -> dict[str, str]:
     """['key=value', ...] as rosbag2's --custom-data."""
@@ -98,6 +101,21 @@ def _ignore_signals() -> None:
     signal.signal(signal.SIGTERM, signal.SIG_IGN)
 
 
+def _write_what_has_arrived(node: Any, writer: BagWriter) -> None:
+    """Run the recorder's callbacks for the messages the transport has delivered but the
+    executor not yet run, until a round runs none (or DRAIN_LIMIT s have passed, for
+    publishers that go on): a message that arrived before the stop is in the bag."""
+    from dsm_runtime.ros import rclpy
+
+    deadline = time.monotonic() + DRAIN_LIMIT
+    while time.monotonic() < deadline:
+        before = writer.message_count
+        for _ in range(DRAIN_ROUND):  # with timeout 0 it returns at once when nothing waits
+            rclpy.spin_once(node, timeout_sec=0)
+        if writer.message_count == before:
+            return
+
+
 def _record(args: argparse.Namespace) -> int:
     if args.all == bool(args.topics):
         raise CliError('give the topics to record, or -a for all topics (not both)')
@@ -120,6 +138,7 @@ def _record(args: argparse.Namespace) -> int:
             try:
                 print(f"Recording to '{output}' (Ctrl-C to stop)", file=sys.stderr, flush=True)
                 spin_until(node, lambda: bool(stop))
+                _write_what_has_arrived(node, writer)
             finally:
                 _ignore_signals()
                 node.destroy_node()
