@@ -154,37 +154,50 @@ def test_topic_helpers() -> None:
 
 
 class Started:
-    """A running `dsm` process whose stderr lines are collected by a thread."""
+    """A running `dsm` process whose stdout and stderr lines are collected by threads."""
 
     def __init__(self, *args: str, env: dict[str, str]) -> None:
         full_env = {**os.environ, 'DSM_RUNTIME': 'builtin', **env}
         self.process = subprocess.Popen(
             [sys.executable, '-m', 'dsm_runtime.cli.main', *args], env=full_env,
             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        self.stdout_lines: list[str] = []
         self.stderr_lines: list[str] = []
-        self._reader = threading.Thread(target=self._collect, daemon=True)
-        self._reader.start()
+        self._readers = [threading.Thread(target=self._collect, args=(stream, lines),
+                                          daemon=True)
+                         for stream, lines in ((self.process.stdout, self.stdout_lines),
+                                               (self.process.stderr, self.stderr_lines))]
+        for reader in self._readers:
+            reader.start()
 
-    def _collect(self) -> None:
-        assert self.process.stderr is not None
-        for line in self.process.stderr:
-            self.stderr_lines.append(line)
+    @staticmethod
+    def _collect(stream, lines: list[str]) -> None:
+        for line in stream:
+            lines.append(line)
 
-    def wait_for_stderr(self, text: str, timeout: float = 20) -> None:
+    @staticmethod
+    def _wait(lines: list[str], seen, what: str, timeout: float) -> None:
         deadline = time.monotonic() + timeout
         while time.monotonic() < deadline:
-            if any(text in line for line in self.stderr_lines):
+            if seen(lines):
                 return
             time.sleep(0.02)
-        raise AssertionError(f'{text!r} not seen in stderr: {self.stderr_lines!r}')
+        raise AssertionError(f'{what} not seen: {lines!r}')
+
+    def wait_for_stderr(self, text: str, timeout: float = 20) -> None:
+        self._wait(self.stderr_lines, lambda lines: any(text in line for line in lines),
+                   f'{text!r} in stderr', timeout)
+
+    def wait_for_stdout_lines(self, count: int, timeout: float = 60) -> None:
+        self._wait(self.stdout_lines, lambda lines: len(lines) >= count,
+                   f'{count} lines of stdout', timeout)
 
     def finish(self, timeout: float = 20) -> tuple[str, str]:
         """Wait for the exit; (stdout, stderr)."""
-        assert self.process.stdout is not None
-        stdout = self.process.stdout.read()
         self.process.wait(timeout=timeout)
-        self._reader.join(timeout=5)
-        return stdout, ''.join(self.stderr_lines)
+        for reader in self._readers:
+            reader.join(timeout=5)
+        return ''.join(self.stdout_lines), ''.join(self.stderr_lines)
 
     def kill(self) -> None:
         if self.process.poll() is None:
@@ -239,7 +252,8 @@ def test_record_then_play_over_dds(tmp_path: Path, dds_env: dict[str, str]) -> N
         pub = dsm('topic', 'pub', '-r', '50', '-t', '25', '-p', '0', '-w', '1', '/chatter',
                   'std_msgs/msg/String', '{data: recorded}', env=dds_env, timeout=30)
         assert pub.returncode == 0, pub.stderr
-        time.sleep(0.5)
+        # the publisher's writer lingers until the recorder has acknowledged every message,
+        # and the recorder writes what has arrived before it stops
         recorder.process.send_signal(signal.SIGTERM)
         recorder.finish()
     finally:
@@ -263,7 +277,7 @@ def test_record_then_play_over_dds(tmp_path: Path, dds_env: dict[str, str]) -> N
                    env=dds_env, timeout=180)
         assert play.returncode == 0, play.stderr
         clock_out, _ = clock.finish()
-        time.sleep(0.5)
+        echo.wait_for_stdout_lines(25)
         echo.process.send_signal(signal.SIGINT)
         echo_out, _ = echo.finish()
     finally:
