@@ -442,8 +442,14 @@ def test_killed_controller_is_respawned_in_free_run_and_the_graph_recovers(
     stamps = [c.header.stamp.sec + 1e-9 * c.header.stamp.nanosec for c in commands]
     gaps = [b - a for a, b in itertools.pairwise(stamps)]
     outage = max(range(len(gaps)), key=gaps.__getitem__)
-    assert gaps[outage] > 1.0, gaps
+    assert gaps[outage] > OUTAGE_S, gaps
     assert stamps[-1] - stamps[outage + 1] > 3.0, (stamps[outage], stamps[-1])
+
+
+# s of sim time without a command that is the killed controller's outage: three control
+# periods (two commands missing); a respawn that reads its control surface from the start-up
+# cache is back within a second
+OUTAGE_S = 0.25
 
 
 def _recovered(stamps: list[float]) -> float:
@@ -452,4 +458,4 @@ def _recovered(stamps: list[float]) -> float:
         return 0.0
     gaps = [b - a for a, b in itertools.pairwise(stamps)]
     outage = max(range(len(gaps)), key=gaps.__getitem__)
-    return stamps[-1] - stamps[outage + 1] if gaps[outage] > 1.0 else 0.0
+    return stamps[-1] - stamps[outage + 1] if gaps[outage] > OUTAGE_S else 0.0
