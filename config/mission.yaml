@@ -27,7 +27,8 @@ sim:
                                       #   vehicle (dsm_sim/system.py explains why)
     lockstep:
       timeout: 10.0           # s of wall time to wait for the commands of one step
-      start_timeout: 120.0    # s of wall time to wait for the other nodes at start
+      start_timeout: 120.0    # s of wall time to wait for the other nodes at start, and for
+                              #   the answers to the first state
       settle_time: 0.5        # s after all nodes are seen, before the first state (`dsm run
                               #   --inprocess`: 0, nothing to discover)
     realtime:

@@ -109,7 +109,7 @@ def test_lockstep_gives_the_same_odometry_on_both_transports(inprocess_bag: Path
 def test_silent_controller_ends_the_run_naming_it(tmp_path: Path) -> None:
     out = tmp_path / 'timeout'
     result = dsm('run', '--inprocess', '--duration', str(SHORT), '--out', str(out), '--quiet',
-                 '-p', 'sim.lockstep.timeout:=1.0',
+                 '-p', 'sim.lockstep.start_timeout:=1.0',  # the first state's answers
                  '-r', 'ratio_controller:/vehicle/track_cmd:=/muted')
     assert result.returncode == 3, result.stderr[-3000:]
     assert 'lockstep_timeout' in result.stderr and 'ratio_controller' in result.stderr

@@ -4,11 +4,12 @@ Lockstep (default): once the nodes of ``lockstep.wait_for_nodes`` are up and eac
 the readers ``lockstep.wait_subscribers`` gives it (dsm_runtime.reader_wait), and
 ``lockstep.settle_time`` later, the state stamped t_k is published, then the node waits for
 ``vehicle/track_cmd`` and ``vessel/setpoint`` stamped t_k, integrates to t_{k+1} and publishes
-``/clock`` and the next state. A command missing for ``lockstep.timeout`` s of wall time is an
-error event: tracks stopped, the event recorded, the run ended with status 3 naming the
-silent node. Realtime: the physics steps on the wall clock with the latest commands
-(zero-order hold); without a command for ``realtime.command_timeout`` s the tracks stop.
-Physics divergence ends the run with status 4 and an event naming the subsystem.
+``/clock`` and the next state. A command missing for ``lockstep.timeout`` s of wall time (for
+the first state ``lockstep.start_timeout``) is an error event: tracks stopped, the event
+recorded, the run ended with status 3 naming the silent node. Realtime: the physics steps
+on the wall clock with the latest commands (zero-order hold); without a command for
+``realtime.command_timeout`` s the tracks stop. Physics divergence ends the run with status 4
+and an event naming the subsystem.
 """
 
 from __future__ import annotations
@@ -175,8 +176,16 @@ class SimNode(rclpy.node.Node):
             self.wall_start = wall
             self.publish_state()
             self._await()
-        elif self.phase == 'waiting' and wall - self.phase_since > self.timeout:
+        elif self.phase == 'waiting' and wall - self.phase_since > self._answer_limit()[0]:
             self._lockstep_timeout()
+
+    def _answer_limit(self) -> tuple[float, str]:
+        """How long the answers to the current state may take, and the parameter: the first
+        state's answers may wait on the controllers' own discovery (the planner waits for
+        the path, a controller for its readers), so as long as the start; every later one
+        ``lockstep.timeout``."""
+        return ((self.start_timeout, 'lockstep.start_timeout') if self.step == 0
+                else (self.timeout, 'lockstep.timeout'))
 
     def _readers(self, topic: str) -> int:
         """Readers matched with this node's writer of ``topic``; for a topic it does not
@@ -235,6 +244,7 @@ class SimNode(rclpy.node.Node):
 
     def _lockstep_timeout(self) -> None:
         awaited = self.gate.awaited
+        limit, name = self._answer_limit()
         silent = []
         for topic in self.gate.missing:
             for link_topic, node in ANSWER_CHAIN[topic]:
@@ -245,7 +255,7 @@ class SimNode(rclpy.node.Node):
         self.fail(EXIT_TIMEOUT, silent[0].split(' ')[0] if silent else 'lockstep',
                   'lockstep_timeout',
                   f'no answer to the state at t={awaited / NS_PER_S:.3f} s within '
-                  f'{self.timeout:.1f} s: silent: {", ".join(silent)}; tracks stopped')
+                  f'{limit:.1f} s ({name}): silent: {", ".join(silent)}; tracks stopped')
 
     # -- ending ---------------------------------------------------------------------------
     def finish(self) -> None:
