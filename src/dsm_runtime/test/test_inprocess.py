@@ -22,15 +22,6 @@ Odometry = messages.get_message('nav_msgs/msg/Odometry')
 LATCHED = QoSProfile(depth=3, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
-@pytest.fixture
-def context(monkeypatch):
-    monkeypatch.setenv('DSM_TRANSPORT', 'inprocess')
-    ctx = rclpy.Context()
-    rclpy.init(args=[], context=ctx, signal_handler_options=SignalHandlerOptions.NO)
-    yield ctx
-    rclpy.try_shutdown(context=ctx)
-
-
 def node(ctx, name, **kwargs):
     return rclpy.create_node(name, context=ctx, **kwargs)
 

@@ -12,20 +12,10 @@ from dsm_runtime.rclpy_compat.clock import Clock, ClockType, JumpThreshold, ROSC
 from dsm_runtime.rclpy_compat.duration import Duration
 from dsm_runtime.rclpy_compat.executors import SingleThreadedExecutor
 from dsm_runtime.rclpy_compat.logging import LoggingSeverity
-from dsm_runtime.rclpy_compat.signals import SignalHandlerOptions
 from dsm_runtime.rclpy_compat.task import Future
 from dsm_runtime.rclpy_compat.time import Time
 
 ClockMsg = messages.get_message('rosgraph_msgs/msg/Clock')
-
-
-@pytest.fixture
-def context(monkeypatch):
-    monkeypatch.setenv('DSM_TRANSPORT', 'inprocess')
-    ctx = rclpy.Context()
-    rclpy.init(args=[], context=ctx, signal_handler_options=SignalHandlerOptions.NO)
-    yield ctx
-    rclpy.try_shutdown(context=ctx)
 
 
 def test_time_and_duration_arithmetic():

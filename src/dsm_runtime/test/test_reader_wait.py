@@ -10,19 +10,9 @@ from dsm_runtime import messages
 from dsm_runtime import rclpy_compat as rclpy
 from dsm_runtime.node_support import NodeConfigError
 from dsm_runtime.rclpy_compat.executors import SingleThreadedExecutor
-from dsm_runtime.rclpy_compat.signals import SignalHandlerOptions
 from dsm_runtime.reader_wait import HeldPublisher, held_publisher, parse_reader_counts
 
 String = messages.get_message('std_msgs/msg/String')
-
-
-@pytest.fixture
-def context(monkeypatch):
-    monkeypatch.setenv('DSM_TRANSPORT', 'inprocess')
-    ctx = rclpy.Context()
-    rclpy.init(args=[], context=ctx, signal_handler_options=SignalHandlerOptions.NO)
-    yield ctx
-    rclpy.try_shutdown(context=ctx)
 
 
 def spin_until(executor, condition, limit: float = 30.0) -> None:
