@@ -269,21 +269,28 @@ def test_record_then_play_over_dds(tmp_path: Path, dds_env: dict[str, str]) -> N
     echo = Started('topic', 'echo', '/chatter', 'std_msgs/msg/String', '--csv', env=dds_env)
     clock = Started('topic', 'echo', '/clock', 'rosgraph_msgs/msg/Clock', '--once',
                     '--field', 'clock', env=dds_env)
+    play = None
     try:
         echo.wait_for_stderr('[dsm] runtime')
         clock.wait_for_stderr('[dsm] runtime')
-        # the echo's subscription discovered before the first message, on a loaded machine too
-        play = dsm('bag', 'play', str(bag), '--rate', '4', '--wait-for-subscribers', '120',
-                   env=dds_env, timeout=180)
-        assert play.returncode == 0, play.stderr
-        clock_out, _ = clock.finish()
-        echo.wait_for_stdout_lines(25)
+        # in a loop: the player's writer may match the echo's reader before the echo has
+        # matched the writer (volatile: what it sends meanwhile is not the echo's), which a
+        # loaded machine stretches; what is played from then on reaches the echo
+        play = Started('bag', 'play', str(bag), '--rate', '4', '--loop',
+                       '--wait-for-subscribers', '120', env=dds_env)
+        clock_out, _ = clock.finish(timeout=120)
+        echo.wait_for_stdout_lines(50)
+        play.process.send_signal(signal.SIGINT)
+        play.finish()
         echo.process.send_signal(signal.SIGINT)
         echo_out, _ = echo.finish()
     finally:
         echo.kill()
         clock.kill()
-    assert echo_out.splitlines() == ['recorded'] * 25
+        if play is not None:
+            play.kill()
+    assert play.process.returncode == 0, ''.join(play.stderr_lines)
+    assert set(echo_out.splitlines()) == {'recorded'} and len(echo_out.splitlines()) >= 50
     reader = BagReader(bag)
     sec = yaml.safe_load(clock_out.split('---')[0])['sec']
     assert reader.start // 1_000_000_000 <= sec <= reader.end // 1_000_000_000
