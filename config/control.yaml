@@ -15,6 +15,9 @@ path_tracker:
     start_heading: 0.0      # rad, CCW from +x (east)
     first_turn: left        # side of the second lane: left | right
     track_gauge: 4.0        # m, B of eq. 15 (PARAMETERS.md starting point)
+    preview_distance: 1.0   # m: tracking_error's radius_ahead is the radius of the segment this
+                            #   far ahead (the enhanced controller's curvature preview; not in
+                            #   the paper, whose controllers leave it unused)
 
 speed_controller:
   ros__parameters:
@@ -54,16 +57,19 @@ ratio_controller:
     use_surface: true
     surface_resolution: 361
     # paper: the fuzzy-adaptive PID above (the reproduction); enhanced: the path curvature
-    # fed forward as the yaw rate V/R plus state feedback on (e, alpha) and a slow integral
-    # of e, turned into the ratio by eqs. 11-12 (doc/control.md, enhanced controller)
+    # preview_distance ahead (path_tracker) fed forward as the yaw rate V/R plus state
+    # feedback on (e, alpha) and an integral of e, turned into the ratio by eqs. 11-12
+    # (doc/control.md, enhanced controller)
     controller_mode: paper
-    enhanced_lateral_gain: 0.25    # k_e, 1/m^2: with k_a, e'' + V k_a e' + V^2 k_e e = 0,
-    enhanced_heading_gain: 1.0     # k_a, 1/m:   0.25 rad/s at damping 1.0 for V = 0.5 m/s
-    enhanced_integral_gain: 0.05   # k_i, 1/(m^2 s): the yaw bias of unequal track slip
+    # k_e, k_a, k_i put the three poles of e''' + V k_a e'' + V^2 k_e e' + V^2 k_i e = 0 at
+    # -0.2 1/s for V = 0.5 m/s (k_a = 3p/V, k_e = 3p^2/V^2, k_i = p^3/V^2; doc/control.md)
+    enhanced_lateral_gain: 0.48    # k_e, 1/m^2
+    enhanced_heading_gain: 1.2     # k_a, 1/m
+    enhanced_integral_gain: 0.032  # k_i, 1/(m^2 s): the yaw bias of unequal track slip
     enhanced_integral_limit: 0.2   # 1/m, bound of k_i |int e dt| (anti-windup)
-    enhanced_ratio_limit: 2.2      # i within [1/2.2, 2.2]: at i = 3 the outer track spun out
-                                   #   in the key-hole turns, at 2 the turns lacked authority
-                                   #   (full missions, doc/control.md)
+    enhanced_ratio_limit: 2.5      # i within [1/2.5, 2.5]: the key-hole's reversals of curvature
+                                   #   ask for more than the arcs' 1.67 (full missions,
+                                   #   doc/control.md)
 
 vessel_planner:
   ros__parameters:

@@ -83,7 +83,7 @@ class RatioControllerParams:
     enhanced_lateral_gain k_e (1/m^2), enhanced_heading_gain k_a (1/m),
     enhanced_integral_gain k_i (1/(m^2 s)) and enhanced_integral_limit, the bound of
     k_i |int(e) dt| (1/m), and enhanced_ratio_limit, the largest i (1/that the smallest):
-    near i = 2 the outer track spins out under the riser's load, vehicle.md).
+    at large i the outer track can spin out under the riser's load, vehicle.md).
     """
 
     e_range: float = 1.0
@@ -107,11 +107,11 @@ class RatioControllerParams:
     use_surface: bool = True
     surface_resolution: int = 361
     controller_mode: str = "paper"
-    enhanced_lateral_gain: float = 0.25
-    enhanced_heading_gain: float = 1.0
-    enhanced_integral_gain: float = 0.05
+    enhanced_lateral_gain: float = 0.48
+    enhanced_heading_gain: float = 1.2
+    enhanced_integral_gain: float = 0.032
     enhanced_integral_limit: float = 0.2
-    enhanced_ratio_limit: float = 2.2
+    enhanced_ratio_limit: float = 2.5
 
     def __post_init__(self) -> None:
         check_choice("controller_mode", self.controller_mode, CONTROLLER_MODES)
@@ -238,13 +238,15 @@ def ratio_for_yaw_rate(speed: float, yaw_rate: float, track_gauge: float) -> flo
 
 class CurvatureFeedforwardRatioController:
     """Enhanced mode: the path's curvature fed forward as the yaw rate V kappa, and a
-    state-feedback correction on (e, alpha) with a slow integral of e for the yaw bias of
+    state-feedback correction on (e, alpha) with an integral of e for the yaw bias of
     unequal track slip; the yaw rate becomes the ratio by eqs. 11-12.
 
-    omega = V (kappa - k_e e - k_a sin(alpha) - k_i int(e) dt), kappa = 1/R of the segment
-    (0 on lines). Linearised (de/dt = V alpha, d(alpha)/dt = omega - V kappa) the error obeys
-    e'' + V k_a e' + V^2 k_e e = 0: at V = 0.5 m/s the defaults give 0.25 rad/s at damping
-    1.0, independent of the curvature, so a turn is tracked like a lane.
+    omega = V (kappa - k_e e - k_a sin(alpha) - k_i int(e) dt), kappa = 1/R of the path a
+    preview distance ahead (0 on lines), so that the vehicle, whose yaw rate lags its
+    tracks, begins a change of curvature before it gets there. Linearised (de/dt = V alpha,
+    d(alpha)/dt = omega - V kappa) the error obeys e''' + V k_a e'' + V^2 k_e e' +
+    V^2 k_i e = 0: the defaults put its three poles at -0.2 1/s for V = 0.5 m/s, whatever
+    the curvature, so a turn is tracked like a lane.
     """
 
     def __init__(self, params: RatioControllerParams | None = None) -> None:
@@ -262,8 +264,8 @@ class CurvatureFeedforwardRatioController:
 
     def update(self, e: float, alpha: float, dt: float, speed: float, radius: float) -> float:
         """Speed ratio for deviation ``e`` (m), heading deviation ``alpha`` (rad), step ``dt``
-        (s), speed set point ``speed`` (m/s) and the segment's signed radius (m, 0 on a
-        line)."""
+        (s), speed set point ``speed`` (m/s) and the signed radius (m, 0 on a line) of the
+        path ahead (the tracker's ``radius_ahead``)."""
         e, alpha = check("e", e), check("alpha", alpha)
         dt = check("dt", dt, above(0.0))
         speed = check("speed", speed)

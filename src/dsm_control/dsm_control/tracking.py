@@ -12,6 +12,9 @@ Sign conventions (world ENU, yaw CCW positive, R > 0 for a left turn):
 * delta_theta = theta - theta_1 (eq. 15): polar angle swept about the turning centre since
   the arc's start, CCW positive, continuous past +-pi; 0 on lines.
 * nominal ratio i0 = 1 on lines, (R + B/2) / (R - B/2) on arcs (eqs. 14-15, B track gauge).
+* radius_ahead: the signed radius (0 on lines) of the segment ``preview_distance`` ahead of
+  the vehicle's projection along the path (not in the paper): a curvature preview, so that
+  a yaw-rate law can begin a change of curvature before the vehicle reaches it.
 """
 
 from __future__ import annotations
@@ -37,6 +40,7 @@ class TrackingError:
     progress: float
     path_length: float
     finished: bool
+    radius_ahead: float
 
 
 def nominal_ratio(radius: float, track_gauge: float) -> float:
@@ -52,11 +56,15 @@ def nominal_ratio(radius: float, track_gauge: float) -> float:
 
 class PathTracker:
     """Follows the vehicle along ``path``: the segment index only moves forward, one
-    segment is left when the vehicle's projection passes its end, and progress is monotone."""
+    segment is left when the vehicle's projection passes its end, and progress is monotone.
+    ``preview_distance`` (m): how far ahead along the path ``radius_ahead`` is read."""
 
-    def __init__(self, path: KeyholePath, track_gauge: float = 4.0) -> None:
+    def __init__(self, path: KeyholePath, track_gauge: float = 4.0,
+                 preview_distance: float = 1.0) -> None:
         self.path = path
         self.track_gauge = check("track_gauge", track_gauge, above(0.0))
+        self.preview_distance = check("preview_distance", preview_distance,
+                                      above(0.0, inclusive=True))
         self._ratios = tuple(nominal_ratio(s.radius, self.track_gauge) for s in path.segments)
         self.reset()
 
@@ -80,7 +88,9 @@ class PathTracker:
             self._polar = math.nan
         finished = self.segment_index == last and s_local >= seg.length
         along = min(max(s_local, 0.0), seg.length)
-        self._progress = max(self._progress, self.path.starts[self.segment_index] + along)
+        here = self.path.starts[self.segment_index] + along
+        self._progress = max(self._progress, here)
+        ahead, _ = self.path.locate(here + self.preview_distance)
         return TrackingError(
             e=e,
             alpha=wrap_angle(yaw - tangent),
@@ -92,6 +102,7 @@ class PathTracker:
             progress=self._progress,
             path_length=self.path.length,
             finished=finished,
+            radius_ahead=self.path.segments[max(ahead, self.segment_index)].radius,
         )
 
     def _project(

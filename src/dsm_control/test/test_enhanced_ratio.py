@@ -70,11 +70,13 @@ def test_unknown_mode_is_refused_by_name():
 @pytest.mark.parametrize("seed, mean_slip", [(1, (0.12, 0.06)), (2, (0.06, 0.13))])
 def test_closed_loop_over_the_keyhole_path(seed, mean_slip):
     """The conditions of test_closed_loop.py (slip 5-15 %, heading disturbance, 0.6 m and
-    0.15 rad off at the start): after the first 20 m the deviation stays under 0.1 m."""
+    0.15 rad off at the start): after the first 20 m the deviation stays under 0.1 m. The
+    curvature preview is the distance this vehicle covers in its drive lag (0.5 s at
+    0.5 m/s); the simulated vehicle's yaw lags for longer (1 m, doc/control.md)."""
     speed_ctl = FuzzySpeedController()
     controller = CurvatureFeedforwardRatioController(ENHANCED)
     path = KeyholePath.from_params(PathParams())
-    tracker = PathTracker(path, track_gauge=4.0)
+    tracker = PathTracker(path, track_gauge=4.0, preview_distance=0.25)
     vehicle = KinematicTrackedVehicle(KinematicVehicleParams(drive_time_constant=0.5),
                                       KinematicVehicleState(x=0.0, y=-0.6, yaw=0.15))
     rng = np.random.default_rng(seed)
@@ -87,7 +89,7 @@ def test_closed_loop_over_the_keyhole_path(seed, mean_slip):
         if err.finished:
             break
         speed = speed_ctl.compute(err.e, err.alpha)
-        ratio = controller.update(err.e, err.alpha, dt, speed, err.radius)
+        ratio = controller.update(err.e, err.alpha, dt, speed, err.radius_ahead)
         left, right = controller.track_speeds(speed, ratio)
         slip = np.clip(slip + 0.1 * (np.array(mean_slip) - slip)
                        + 0.01 * rng.standard_normal(2), 0.05, 0.15)

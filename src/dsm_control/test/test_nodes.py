@@ -98,12 +98,13 @@ def test_graph_answers_each_state_with_commands_of_its_stamp(context) -> None:
     assert commands[-1].right_speed < commands[-1].left_speed
 
 
-def test_bad_parameter_is_a_config_error_naming_it(monkeypatch) -> None:
+@pytest.mark.parametrize('assignment', ['lane_length:=-5.0', 'preview_distance:=-1.0'])
+def test_bad_parameter_is_a_config_error_naming_it(monkeypatch, assignment) -> None:
     monkeypatch.setenv('DSM_TRANSPORT', 'inprocess')
     ctx = Context()
-    ctx.init(args=['--ros-args', '-p', 'path_tracker:lane_length:=-5.0'])
+    ctx.init(args=['--ros-args', '-p', f'path_tracker:{assignment}'])
     try:
-        with pytest.raises(NodeConfigError, match='lane_length'):
+        with pytest.raises(NodeConfigError, match=assignment.split(':')[0]):
             PathTrackerNode(context=ctx)
     finally:
         ctx.try_shutdown()

@@ -1,6 +1,7 @@
 """config/control.yaml builds every parameter set and documents the library defaults."""
 
 import dataclasses
+import inspect
 import pathlib
 
 import pytest
@@ -10,6 +11,7 @@ from dsm_control.kinematic import KinematicVehicleParams
 from dsm_control.path import PathParams
 from dsm_control.ratio import RatioControllerParams
 from dsm_control.speed import SpeedControllerParams
+from dsm_control.tracking import PathTracker
 from dsm_control.validation import ParameterError
 from dsm_control.vessel_planner import VesselPlannerParams
 
@@ -25,6 +27,8 @@ def sections():
 def test_config_sections_build_the_defaults(sections):
     tracker = dict(sections["path_tracker"])
     assert tracker.pop("track_gauge") == 4.0
+    preview = inspect.signature(PathTracker).parameters["preview_distance"].default
+    assert tracker.pop("preview_distance") == preview
     assert PathParams.from_dict(tracker) == PathParams()
     assert SpeedControllerParams.from_dict(sections["speed_controller"]) == SpeedControllerParams()
     assert RatioControllerParams.from_dict(sections["ratio_controller"]) == RatioControllerParams()

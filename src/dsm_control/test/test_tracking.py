@@ -115,3 +115,38 @@ def test_nominal_ratio_is_the_kinematic_ratio_of_the_turn():
         nominal_ratio(1.5, 4.0)
     with pytest.raises(ParameterError, match="'yaw'"):
         PathTracker(line_then_left_arc()).update(0.0, 0.0, float("nan"))
+
+
+@pytest.mark.parametrize(("x", "preview", "expected"), [
+    (9.5, 1.0, 5.0),   # 0.5 m before the arc: the preview already reads it
+    (9.5, 0.3, 0.0),   # 0.2 m short of it: still the line
+    (8.0, 0.0, 0.0),   # no preview: the segment the vehicle is on
+    (9.99, 0.0, 0.0),
+])
+def test_radius_ahead_is_the_radius_preview_distance_along_the_path(x, preview, expected):
+    err = PathTracker(line_then_left_arc(), preview_distance=preview).update(x, 0.3, 0.0)
+    assert err.segment_index == 0 and err.radius == 0.0
+    assert err.radius_ahead == expected
+
+
+def drive_to(tracker, path, s_end):
+    """The tracking error at path distance s_end, driven there along the path (the tracker
+    only moves forward)."""
+    for s in np.append(np.arange(0.0, s_end, 0.5), s_end):
+        err = tracker.update(*path.point_at(s), path.heading_at(s))
+    return err
+
+
+def test_radius_ahead_near_the_end_of_a_segment_and_of_the_path():
+    path = line_then_left_arc()
+    err = drive_to(PathTracker(path, preview_distance=0.2), path, path.starts[2] - 0.5)
+    assert (err.segment_index, err.radius, err.radius_ahead) == (1, 5.0, 5.0)
+    err = drive_to(PathTracker(path, preview_distance=1.0), path, path.starts[2] - 0.5)
+    assert (err.segment_index, err.radius, err.radius_ahead) == (1, 5.0, 0.0)
+    err = drive_to(PathTracker(path, preview_distance=5.0), path, path.length - 0.2)
+    assert (err.segment_index, err.radius_ahead) == (2, 0.0)  # clamped to the last segment
+
+
+def test_negative_preview_is_refused_by_name():
+    with pytest.raises(ParameterError, match="'preview_distance'"):
+        PathTracker(line_then_left_arc(), preview_distance=-1.0)

@@ -15,3 +15,4 @@ float64 nominal_ratio    # nominal track speed ratio of the segment, dimensionle
 float64 progress         # distance travelled along the path, m
 float64 path_length      # total path length, m
 bool finished            # true once the end of the path is reached
+float64 radius_ahead     # signed radius of the segment preview_distance ahead along the path, m (0 on lines)

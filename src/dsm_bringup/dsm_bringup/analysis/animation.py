@@ -23,10 +23,9 @@ import matplotlib.pyplot as plt
 from matplotlib import animation
 from PIL import Image
 
-from dsm_runtime.bag import BagReader
+from dsm_runtime.bag import BagDecoder, BagReader
 from dsm_runtime.cli.common import CliError
 from dsm_runtime.geometry import yaw_from_quaternion
-from dsm_runtime.messages import deserialize
 
 RISER_STATE = '/riser/state'
 TOPICS = ('/riser/state', '/riser/markers', '/vehicle/odom', '/vessel/odom', '/mission/path',
@@ -94,8 +93,10 @@ def read_film_series(bag: Path) -> FilmSeries:
     rows: dict[str, list[Any]] = {name: [] for name in
                                   ('riser', 'line', 'odom', 'vessel', 'tracking')}
     path_xy = np.zeros((0, 2))
-    for topic, type_name, _, data in BagReader(bag).messages(topics=list(TOPICS)):
-        msg = deserialize(data, type_name)
+    reader = BagReader(bag)
+    decoder = BagDecoder(reader)
+    for topic, type_name, _, data in reader.messages(topics=list(TOPICS)):
+        msg = decoder.decode(data, type_name)
         if topic == '/riser/state':
             rows['riser'].append((_stamp(msg), msg.buffer_position,
                                   [(p.x, p.y, p.z) for p in msg.module_positions]))

@@ -9,8 +9,7 @@ from typing import Any
 import numpy as np
 
 from dsm_bringup.analysis.metrics import MissionSeries, sag_bend
-from dsm_runtime.bag import BagReader
-from dsm_runtime.messages import deserialize
+from dsm_runtime.bag import BagDecoder, BagReader
 
 TOPICS = {
     'tracking_error': '/vehicle/tracking_error',
@@ -68,12 +67,13 @@ class _Columns:
 def read_series(bag: Path) -> tuple[MissionSeries, dict[str, Any]]:
     """Return the mission series and the bag's custom metadata (run information)."""
     reader = BagReader(bag)
+    decoder = BagDecoder(reader)
     cols = {name: _Columns() for name in TOPICS}
     by_topic = {topic: name for name, topic in TOPICS.items()}
     path_xy = np.zeros((0, 2))
     for topic, type_name, _, data in reader.messages(topics=list(TOPICS.values())):
         name = by_topic[topic]
-        msg = deserialize(data, type_name)
+        msg = decoder.decode(data, type_name)
         c = cols[name]
         if name == 'tracking_error':
             c.add(t=_stamp(msg), e=msg.e, segment_type=msg.segment_type)

@@ -2,15 +2,22 @@
 
 Subscribes ``vehicle/odom``; publishes ``mission/path`` (transient local) once, stamped t = 0
 of simulation time (the plan holds from the start of the mission), and, for every odometry
-message, ``vehicle/tracking_error`` stamped with the odometry's stamp.
+message, ``vehicle/tracking_error`` stamped with the odometry's stamp, with the radius of
+the segment ``preview_distance`` ahead (``radius_ahead``, the enhanced controller's preview).
 """
 
 from __future__ import annotations
 
 from dsm_control.path import KeyholePath, PathParams
 from dsm_control.tracking import PathTracker
+from dsm_control.validation import ParameterError
 from dsm_runtime.geometry import set_quaternion_from_rpy, yaw_from_quaternion
-from dsm_runtime.node_support import declare_dataclass, latched_qos, run_node
+from dsm_runtime.node_support import (
+    NodeConfigError,
+    declare_dataclass,
+    latched_qos,
+    run_node,
+)
 from dsm_runtime.reader_wait import declare_reader_counts, held_publisher
 from dsm_runtime.ros import msgs, rclpy
 
@@ -31,7 +38,11 @@ class PathTrackerNode(rclpy.node.Node):
         track_gauge = self.declare_parameter('track_gauge', 4.0).value
         self.frame_id = self.declare_parameter('frame_id', 'map').value
         spacing = self.declare_parameter('path_sample_spacing', 0.5).value
-        self.tracker = PathTracker(KeyholePath.from_params(params), track_gauge)
+        preview = self.declare_parameter('preview_distance', 1.0).value
+        try:
+            self.tracker = PathTracker(KeyholePath.from_params(params), track_gauge, preview)
+        except ParameterError as exc:
+            raise NodeConfigError(str(exc)) from None
         self.path_pub = self.create_publisher(Path, 'mission/path', latched_qos())
         self.error_pub = held_publisher(self, self.create_publisher(
             TrackingError, 'vehicle/tracking_error', 10), declare_reader_counts(self))
@@ -67,6 +78,7 @@ class PathTrackerNode(rclpy.node.Node):
         msg.segment_type = SEGMENT_TYPES[err.segment_type]
         msg.radius, msg.nominal_ratio = err.radius, err.nominal_ratio
         msg.progress, msg.path_length, msg.finished = err.progress, err.path_length, err.finished
+        msg.radius_ahead = err.radius_ahead
         self.error_pub.publish(msg)
 
 

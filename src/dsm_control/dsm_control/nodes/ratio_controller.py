@@ -1,7 +1,8 @@
 """ratio_controller: fuzzy-adaptive PID on the speed-ratio increment, then eq. 12.
 
 ``controller_mode: enhanced`` replaces the PID by the curvature feed-forward yaw-rate law
-(``CurvatureFeedforwardRatioController``); inputs and output are the same.
+(``CurvatureFeedforwardRatioController``, fed the tracker's ``radius_ahead``); inputs and
+output are the same.
 
 Subscribes ``vehicle/tracking_error`` and ``vehicle/speed_setpoint``, pairs them by stamp
 (the result does not depend on arrival order), and publishes ``vehicle/track_cmd`` with
@@ -60,7 +61,7 @@ class RatioControllerNode(rclpy.node.Node):
         else:
             msg.speed = setpoint.speed
             msg.speed_ratio = (
-                self.controller.update(err.e, err.alpha, dt, setpoint.speed, err.radius)
+                self.controller.update(err.e, err.alpha, dt, setpoint.speed, err.radius_ahead)
                 if self.enhanced else
                 self.controller.update(err.e, err.alpha, dt, err.nominal_ratio))
         msg.left_speed, msg.right_speed = self.controller.track_speeds(msg.speed, msg.speed_ratio)

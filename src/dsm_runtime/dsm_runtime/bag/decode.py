@@ -1,0 +1,90 @@
+"""Messages of a bag decoded with the definitions the bag was written with.
+
+Every topic of a bag carries its type's definition (the MCAP schema, ros2msg text with its
+dependencies). Where that differs from the definition this project now has — a bag recorded
+before a message gained a field — the bag's own definition decodes the topic (rosbags'
+typestore built from the schema); everywhere else the project's message classes do.
+"""
+
+from __future__ import annotations
+
+import re
+from typing import Any
+
+from rosbags.typesys import Stores, TypesysError, get_types_from_msg, get_typestore
+
+from dsm_runtime import messages
+
+from .errors import BagError
+from .reader import BagReader
+
+_SEPARATOR = re.compile(r'^={80}\s*\nMSG: (\S+)\s*\n', re.MULTILINE)
+
+
+def _full_name(name: str) -> str:
+    """'pkg/Type' as 'pkg/msg/Type'."""
+    package, _, short = name.rpartition('/')
+    return name if '/msg/' in name else f'{package}/msg/{short}'
+
+
+def _normalised(text: str) -> list[str]:
+    """The definition's lines without comments, blank lines and repeated spaces."""
+    lines = (line.split('#', 1)[0].split() for line in text.splitlines())
+    return [' '.join(words) for words in lines if words]
+
+
+def current_definition(type_name: str) -> str | None:
+    """This project's definition of ``type_name`` (ros2msg with dependencies), if it has one."""
+    try:
+        return messages.message_definition(type_name)
+    except messages.UnknownMessageTypeError:
+        return None
+
+
+def schema_types(definition: str, type_name: str) -> dict[str, Any]:
+    """The rosbags type definitions of a ros2msg schema: the type and every dependency."""
+    parts = _SEPARATOR.split(definition)
+    types: dict[str, Any] = {}
+    names = [type_name, *(_full_name(name) for name in parts[1::2])]
+    for name, text in zip(names, parts[0::2], strict=True):
+        types.update(get_types_from_msg(text, name))
+    return types
+
+
+class BagDecoder:
+    """Decodes a bag's messages: with the project's classes where the bag's definition is
+    the project's, with the bag's own definition where it is not."""
+
+    def __init__(self, reader: BagReader) -> None:
+        self._stores: dict[str, Any] = {}
+        for topic in reader.topics:
+            if topic.type in self._stores or not topic.message_definition:
+                continue
+            current = current_definition(topic.type)
+            if current is not None and (_normalised(current)
+                                        == _normalised(topic.message_definition)):
+                continue
+            store = get_typestore(Stores.EMPTY)
+            try:
+                store.register(schema_types(topic.message_definition, topic.type))
+            except TypesysError:
+                raise BagError(f"bag '{reader.path}': the definition of {topic.type} on "
+                               f"'{topic.name}' does not parse as ros2msg") from None
+            self._stores[topic.type] = store
+
+    @property
+    def own_definitions(self) -> list[str]:
+        """The types decoded with the bag's own definition."""
+        return sorted(self._stores)
+
+    def decode(self, data: bytes, type_name: str) -> Any:
+        """The message of type ``type_name`` in CDR ``data``."""
+        store = self._stores.get(type_name)
+        if store is None:
+            return messages.deserialize(data, type_name)
+        try:
+            return store.deserialize_cdr(data, type_name)
+        except Exception as exc:  # rosbags raises struct, index and serde errors alike
+            raise messages.MessageDecodeError(
+                f'cannot deserialize {type_name} with the definition in the bag: {exc}'
+            ) from None
