@@ -537,3 +537,16 @@ def test_loopback_only_default_config_is_used_and_binds_no_other_interface(trans
     # the selected interface: only 127.0.0.1 may appear as a specific address.
     assert local_hosts <= {'127.0.0.1', '0.0.0.0', '*', '[::]'}
     assert '127.0.0.1' in local_hosts
+
+
+def test_every_new_participant_learns_the_nodes_already_announced(transport, domain):
+    # the announcements of the nodes already there reach a new participant at once, while
+    # its graph reader is being built: none of them may be lost to it
+    transport.add_node('early', '/')
+    for _ in range(8):
+        late = DdsTransport(domain)
+        try:
+            wait_for(lambda t=late: ('early', '/') in t.node_names_and_namespaces(),
+                     "the node announced before the participant's reader existed")
+        finally:
+            late.shutdown()

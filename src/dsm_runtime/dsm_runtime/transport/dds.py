@@ -319,9 +319,12 @@ class DdsTransport(Transport):
             *common, keep_one, Policy.WriterDataLifecycle(autodispose=False),
             Policy.DurabilityService(cleanup_delay=0, history=keep_one, max_samples=-1,
                                      max_instances=-1, max_samples_per_instance=-1)))
+        # the listener is set once the reader is whole: given to the constructor it can run
+        # before the Python reader has its topic, and its take() would then lose the samples
         self._graph_reader = DataReader(self._participant, topic, Qos(
-            *common, Policy.History.KeepAll, Policy.IgnoreLocal.Participant),
-            listener=Listener(on_data_available=self._on_graph_data))
+            *common, Policy.History.KeepAll, Policy.IgnoreLocal.Participant))
+        self._graph_reader.set_listener(Listener(on_data_available=self._on_graph_data))
+        self._on_graph_data(self._graph_reader)  # what arrived before the listener was set
         self._graph_topic = topic
         self._announce()
 
