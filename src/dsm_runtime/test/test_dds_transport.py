@@ -550,3 +550,20 @@ def test_every_new_participant_learns_the_nodes_already_announced(transport, dom
                      "the node announced before the participant's reader existed")
         finally:
             late.shutdown()
+
+
+def test_a_new_subscription_gets_the_latched_sample_of_a_participant_already_there(
+        transport, domain):
+    # the transient local sample can reach the reader while it is being built: it must be
+    # delivered all the same (in one process it always arrives then)
+    latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+    pub = transport.create_publisher(NODE, '/latched', STRING, latched)
+    pub.publish(messages.get_message(STRING)(data='plan'))
+    for _ in range(4):
+        late = DdsTransport(domain)
+        got: queue.Queue = queue.Queue()
+        try:
+            late.create_subscription(('late', '/'), '/latched', STRING, latched, got.put, False)
+            assert got.get(timeout=TIMEOUT).data == 'plan'
+        finally:
+            late.shutdown()

@@ -446,9 +446,13 @@ class DdsTransport(Transport):
             subscription = DdsSubscription(self, node, topic, type_name, deliver, raw)
             reader = DataReader(
                 self._participant, dds_topic,
-                endpoint_qos(qos, messages.type_hash(type_name), writer=False),
-                listener=Listener(on_data_available=subscription.on_data_available))
+                endpoint_qos(qos, messages.type_hash(type_name), writer=False))
             subscription.attach(reader)
+            # set once the reader is built: a listener given to the constructor can run
+            # before the reader is known to cyclonedds (it is handed None and takes nothing),
+            # and a transient local sample that arrives then is not signalled again
+            reader.set_listener(Listener(on_data_available=subscription.on_data_available))
+            subscription.on_data_available(reader)
             self._endpoints.add(subscription)
             self._graph.add_endpoint(node, subscription.guid, writer=False)
             self._announce()
