@@ -14,17 +14,12 @@ from typing import Any
 from rosbags.typesys import Stores, TypesysError, get_types_from_msg, get_typestore
 
 from dsm_runtime import messages
+from dsm_runtime.messages.store import normalize_type_name
 
 from .errors import BagError
 from .reader import BagReader
 
 _SEPARATOR = re.compile(r'^={80}\s*\nMSG: (\S+)\s*\n', re.MULTILINE)
-
-
-def _full_name(name: str) -> str:
-    """'pkg/Type' as 'pkg/msg/Type'."""
-    package, _, short = name.rpartition('/')
-    return name if '/msg/' in name else f'{package}/msg/{short}'
 
 
 def _normalised(text: str) -> list[str]:
@@ -45,7 +40,7 @@ def schema_types(definition: str, type_name: str) -> dict[str, Any]:
     """The rosbags type definitions of a ros2msg schema: the type and every dependency."""
     parts = _SEPARATOR.split(definition)
     types: dict[str, Any] = {}
-    names = [type_name, *(_full_name(name) for name in parts[1::2])]
+    names = [type_name, *(normalize_type_name(name) for name in parts[1::2])]
     for name, text in zip(names, parts[0::2], strict=True):
         types.update(get_types_from_msg(text, name))
     return types
@@ -67,7 +62,7 @@ class BagDecoder:
             store = get_typestore(Stores.EMPTY)
             try:
                 store.register(schema_types(topic.message_definition, topic.type))
-            except TypesysError:
+            except (TypesysError, messages.UnknownMessageTypeError):
                 raise BagError(f"bag '{reader.path}': the definition of {topic.type} on "
                                f"'{topic.name}' does not parse as ros2msg") from None
             self._stores[topic.type] = store
