@@ -73,6 +73,18 @@ TOPIC_TYPES = {  # every recorded topic and its type (the live view advertises t
 RECORDED_TOPICS = tuple(TOPIC_TYPES)
 
 
+def recorder_qos() -> dict[str, dict[str, Any]]:
+    """The recorder's subscriptions, in the form of rosbag2's --qos-profile-overrides-path:
+    reliable and keep-all on every stream, transient local with depth 1 on the latched topics.
+    A lockstep simulator waits for the controllers, not for the recorder, so a recorder that
+    falls behind on a loaded machine must queue states rather than drop the oldest of a
+    depth-10 history."""
+    return {topic: ({'reliability': 'reliable', 'durability': 'transient_local', 'depth': 1}
+                    if topic in LATCHED_TOPICS
+                    else {'reliability': 'reliable', 'history': 'keep_all'})
+            for topic in RECORDED_TOPICS}
+
+
 def lockstep_start(flag: Callable[[str, str], bool], readers: int = 1
                    ) -> dict[str, dict[str, Any]]:
     """The lockstep start of a mission, as parameters by node name: the simulator waits for

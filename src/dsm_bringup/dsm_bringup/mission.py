@@ -36,6 +36,7 @@ from dsm_bringup.graph import (
     TOPIC_TYPES,
     GraphNode,
     lockstep_start,
+    recorder_qos,
 )
 from dsm_runtime.cli.common import CliError
 from dsm_runtime.params_file import file_parameter
@@ -492,8 +493,7 @@ def run_processes(plan: MissionPlan, params: list[Path], workdir: Path,
     from dsm_runtime.ros import rclpy
 
     qos_file = workdir / 'recorder_qos.yaml'
-    qos_file.write_text(yaml.safe_dump(
-        {t: {'durability': 'transient_local', 'depth': 1} for t in LATCHED_TOPICS}))
+    qos_file.write_text(yaml.safe_dump(recorder_qos()))
     recorder = recorder_spec(plan, qos_file)
     # In free-run the controllers are respawned when they die (the vehicle's watchdog holds
     # the tracks meanwhile); in lockstep a silent controller is an error the simulator names.

@@ -17,6 +17,7 @@ import os
 import signal
 import tempfile
 
+import yaml
 from ament_index_python.packages import get_package_share_directory
 from launch import LaunchDescription
 from launch.actions import (
@@ -35,11 +36,11 @@ from launch_ros.actions import Node
 
 from dsm_bringup.graph import (
     CONTROLLERS,
-    LATCHED_TOPICS,
     RECORDED_TOPICS,
     RECORDER,
     SIM,
     lockstep_start,
+    recorder_qos,
 )
 from dsm_runtime.params_file import file_parameter
 
@@ -47,11 +48,10 @@ CONFIG_FILES = ('vehicle.yaml', 'riser.yaml', 'control.yaml', 'mission.yaml')
 
 
 def _qos_overrides() -> str:
-    """rosbag2's QoS override file for the latched topics (a temporary file)."""
+    """rosbag2's QoS override file of the recorder's subscriptions (a temporary file)."""
     with tempfile.NamedTemporaryFile('w', prefix='dsm_recorder_qos_', suffix='.yaml',
                                      delete=False) as file:
-        for topic in LATCHED_TOPICS:
-            file.write(f'{topic}:\n  durability: transient_local\n  depth: 1\n')
+        yaml.safe_dump(recorder_qos(), file)
     return file.name
 
 

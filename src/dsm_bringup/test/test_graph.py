@@ -6,7 +6,15 @@ import importlib
 
 import pytest
 
-from dsm_bringup.graph import CONTROLLERS, LATCHED_TOPICS, RISER_SIM, SIM, lockstep_start
+from dsm_bringup.graph import (
+    CONTROLLERS,
+    LATCHED_TOPICS,
+    RECORDED_TOPICS,
+    RISER_SIM,
+    SIM,
+    lockstep_start,
+    recorder_qos,
+)
 from dsm_bringup.mission import CONFIG_FILES, default_config_dir
 from dsm_runtime import rclpy_compat as rclpy
 from dsm_runtime.rclpy_compat.signals import SignalHandlerOptions
@@ -62,3 +70,15 @@ def test_every_writer_waits_for_its_subscribers_and_the_readers() -> None:
     assert '/buffer/pose=2' in with_feedback['sim']['lockstep.wait_subscribers']
     assert start['sim']['lockstep.wait_for_nodes'] == [
         'path_tracker', 'speed_controller', 'ratio_controller', 'vessel_planner', 'recorder']
+
+
+def test_the_recorder_keeps_every_sample_of_every_stream() -> None:
+    qos = recorder_qos()
+    assert set(qos) == set(RECORDED_TOPICS)
+    for topic, policies in qos.items():
+        assert policies['reliability'] == 'reliable', topic
+        if topic in LATCHED_TOPICS:
+            assert policies == {'reliability': 'reliable', 'durability': 'transient_local',
+                                'depth': 1}
+        else:
+            assert policies['history'] == 'keep_all', topic
