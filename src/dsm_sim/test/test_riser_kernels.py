@@ -89,6 +89,21 @@ def test_step_kernels_match_numpy(moving_state):
     assert np.array_equal(ref.velocity, new.velocity)
 
 
+def test_joint_gaps_kernel_matches_numpy(moving_state):
+    """The connectors' gaps of the divergence check; one connector torn open by 2 m."""
+    system, s = moving_state
+    model = system.model
+    s = s.copy()
+    s.position[120:] += np.array([2.0, 0.0, 0.0])
+    model.compiled = False
+    ref = model.joint_gaps(s)
+    model.compiled = True
+    new = model.joint_gaps(s)
+    assert ref.shape == (model.n_bodies - 1,)
+    assert np.allclose(ref, new, rtol=1e-12, atol=1e-12)
+    assert int(np.argmax(new)) == 119 and new[119] == pytest.approx(2.0, abs=0.1)
+
+
 def test_the_environment_selects_the_numpy_reference(monkeypatch):
     monkeypatch.setenv("DSM_SIM_KERNELS", "numpy")
     assert not RiserSystem(RiserParams()).model.compiled

@@ -23,7 +23,7 @@ from dsm_sim.riser.connector import ConnectorTable, ConnectorWrench, connector_w
 from dsm_sim.riser.connector_kernel import connector_jacobian_kernel
 from dsm_sim.riser.loads import SeabedContact, SeaState, morison_drag
 from dsm_sim.riser.rotation import cross, exp_so3, log_so3, matvec, skew, tmatvec
-from dsm_sim.riser.step_kernel import advance_kernel, block_matvec_kernel
+from dsm_sim.riser.step_kernel import advance_kernel, block_matvec_kernel, joint_gaps_kernel
 from dsm_sim.validation import ParameterError
 
 _FD_STEP = 1e-6
@@ -511,6 +511,17 @@ class ChainModel:
         """Change (6,) of body k's wrench when its ground point moves by dp, dv."""
         f = joint.stiffness * dp + joint.damping * dv
         return np.concatenate((f, _cross3(joint.anchor, state.rotation[k].T @ f)))
+
+    def joint_gaps(self, state: ChainState) -> np.ndarray:
+        """How far each connector's anchor points on its two bodies have come apart (m)."""
+        c = self.connectors
+        if self.compiled:
+            gaps = np.empty(self.n_bodies - 1)
+            joint_gaps_kernel(state.position, state.rotation, c.anchor_prev, c.anchor_next, gaps)
+            return gaps
+        d = (state.position[1:] + np.einsum("nij,nj->ni", state.rotation[1:], c.anchor_next)
+             - state.position[:-1] - np.einsum("nij,nj->ni", state.rotation[:-1], c.anchor_prev))
+        return np.sqrt(np.einsum("ij,ij->i", d, d))
 
     # -- energy (for checks) ------------------------------------------------------------------
     def kinetic_energy(self, state: ChainState) -> float:

@@ -1,6 +1,7 @@
-"""Compiled pieces of the integrator's step: the block-tridiagonal product and the state
-update with body-frame rotation vectors (the numpy references are ``BlockMatrix.matvec``
-and ``ChainState.advanced`` with ``rotation.exp_so3``)."""
+"""Compiled pieces of the integrator's step: the block-tridiagonal product, the state
+update with body-frame rotation vectors and the connectors' gaps of the divergence check
+(the numpy references are ``BlockMatrix.matvec``, ``ChainState.advanced`` with
+``rotation.exp_so3`` and ``ChainModel.joint_gaps``)."""
 
 from __future__ import annotations
 
@@ -32,6 +33,22 @@ def block_matvec_kernel(diag: np.ndarray, upper: np.ndarray, lower: np.ndarray,
                 acc_low += lower[k, i, j] * x[k, j]
             out[k, i] += acc_up
             out[k + 1, i] += acc_low
+
+
+@njit(cache=True)
+def joint_gaps_kernel(position: np.ndarray, rotation: np.ndarray, anchor_prev: np.ndarray,
+                      anchor_next: np.ndarray, out: np.ndarray) -> None:
+    """out[k] = |(r_k+1 + R_k+1 b_k) - (r_k + R_k a_k)|: how far connector k's two anchor
+    points have come apart."""
+    for k in range(position.shape[0] - 1):
+        acc = 0.0
+        for i in range(3):
+            d = position[k + 1, i] - position[k, i]
+            for j in range(3):
+                d += (rotation[k + 1, i, j] * anchor_next[k, j]
+                      - rotation[k, i, j] * anchor_prev[k, j])
+            acc += d * d
+        out[k] = math.sqrt(acc)
 
 
 @njit(cache=True)

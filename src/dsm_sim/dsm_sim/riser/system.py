@@ -224,21 +224,13 @@ class RiserSystem:
                     raise PhysicsDivergenceError("riser", f"non-finite {name}")
             raise PhysicsDivergenceError("riser", "state beyond the floating-point range")
         forces = self.integrator.forces(s, self.time, self._top, self._bottom)
-        ratio = self._joint_gaps() / self._gap_limits
+        ratio = self.model.joint_gaps(s) / self._gap_limits
         worst = int(np.argmax(ratio))
         if ratio[worst] > 1.0:
             gap = ratio[worst] * self._gap_limits[worst]
             raise PhysicsDivergenceError("riser", f"connector {worst} opened by {gap:.3g} m")
         if not math.isfinite(float(forces.generalized.sum())):
             raise PhysicsDivergenceError("riser", "non-finite loads")
-
-    def _joint_gaps(self) -> np.ndarray:
-        c = self.model.connectors
-        s = self.state
-        pa = s.position[:-1] + np.matmul(s.rotation[:-1], c.anchor_prev[:, :, None])[:, :, 0]
-        pb = s.position[1:] + np.matmul(s.rotation[1:], c.anchor_next[:, :, None])[:, :, 0]
-        d = pb - pa
-        return np.sqrt(np.einsum("ij,ij->i", d, d))
 
     # -- outputs ------------------------------------------------------------------------------
     def vehicle_force(self) -> np.ndarray:
