@@ -8,18 +8,14 @@ typestore built from the schema); everywhere else the project's message classes 
 
 from __future__ import annotations
 
-import re
 from typing import Any
 
 from rosbags.typesys import Stores, TypesysError, get_types_from_msg, get_typestore
 
 from dsm_runtime import messages
-from dsm_runtime.messages.store import normalize_type_name
 
 from .errors import BagError
 from .reader import BagReader
-
-_SEPARATOR = re.compile(r'^={80}\s*\nMSG: (\S+)\s*\n', re.MULTILINE)
 
 
 def _normalised(text: str) -> list[str]:
@@ -34,16 +30,6 @@ def current_definition(type_name: str) -> str | None:
         return messages.message_definition(type_name)
     except messages.UnknownMessageTypeError:
         return None
-
-
-def schema_types(definition: str, type_name: str) -> dict[str, Any]:
-    """The rosbags type definitions of a ros2msg schema: the type and every dependency."""
-    parts = _SEPARATOR.split(definition)
-    types: dict[str, Any] = {}
-    names = [type_name, *(normalize_type_name(name) for name in parts[1::2])]
-    for name, text in zip(names, parts[0::2], strict=True):
-        types.update(get_types_from_msg(text, name))
-    return types
 
 
 class BagDecoder:
@@ -61,7 +47,7 @@ class BagDecoder:
                 continue
             store = get_typestore(Stores.EMPTY)
             try:
-                store.register(schema_types(topic.message_definition, topic.type))
+                store.register(get_types_from_msg(topic.message_definition, topic.type))
             except (TypesysError, messages.UnknownMessageTypeError):
                 raise BagError(f"bag '{reader.path}': the definition of {topic.type} on "
                                f"'{topic.name}' does not parse as ros2msg") from None
