@@ -5,6 +5,7 @@ Frames: world ENU, headings CCW from +x. A signed radius R > 0 is a left (CCW) t
 
 from __future__ import annotations
 
+import bisect
 import dataclasses
 import math
 from collections.abc import Mapping, Sequence
@@ -165,7 +166,7 @@ class KeyholePath:
     def locate(self, s: float) -> tuple[int, float]:
         """Segment index and local distance of path distance ``s`` (clamped to the path)."""
         s = min(max(s, 0.0), self.length)
-        k = int(np.searchsorted(self.starts, s, side="right")) - 1
+        k = bisect.bisect_right(self.starts, s) - 1
         k = min(max(k, 0), len(self.segments) - 1)
         return k, s - self.starts[k]
 
