@@ -102,7 +102,7 @@ class PathTracker:
             progress=self._progress,
             path_length=self.path.length,
             finished=finished,
-            radius_ahead=self.path.segments[max(ahead, self.segment_index)].radius,
+            radius_ahead=self.path.segments[ahead].radius,
         )
 
     def _project(
