@@ -134,6 +134,19 @@ def unpad_cdr(data: bytes) -> bytes:
     return b''.join((data[:3], bytes((data[3] & 0xFC,)), data[4:-pad]))
 
 
+def listening_reader(participant: DomainParticipant, topic: Topic, qos: Qos,
+                     on_data: Callable[[DataReader | None], None]) -> DataReader:
+    """A DataReader whose ``on_data_available`` listener is ``on_data``, set once the reader
+    is built, and then handed the reader for what arrived meanwhile. Given to the constructor,
+    cyclonedds can call the listener before the Python reader is whole (with None, or with a
+    reader that has no topic yet): the samples it takes are lost, and a transient local
+    sample that arrives then is not signalled again."""
+    reader = DataReader(participant, topic, qos)
+    reader.set_listener(Listener(on_data_available=on_data))
+    on_data(reader)
+    return reader
+
+
 def _delete(entity: Entity) -> None:
     """Delete a Cyclone entity now (instead of whenever Python collects it)."""
     if Entity._entities.pop(entity._ref, None) is not None:
@@ -319,12 +332,9 @@ class DdsTransport(Transport):
             *common, keep_one, Policy.WriterDataLifecycle(autodispose=False),
             Policy.DurabilityService(cleanup_delay=0, history=keep_one, max_samples=-1,
                                      max_instances=-1, max_samples_per_instance=-1)))
-        # the listener is set once the reader is whole: given to the constructor it can run
-        # before the Python reader has its topic, and its take() would then lose the samples
-        self._graph_reader = DataReader(self._participant, topic, Qos(
-            *common, Policy.History.KeepAll, Policy.IgnoreLocal.Participant))
-        self._graph_reader.set_listener(Listener(on_data_available=self._on_graph_data))
-        self._on_graph_data(self._graph_reader)  # what arrived before the listener was set
+        self._graph_reader = listening_reader(self._participant, topic, Qos(
+            *common, Policy.History.KeepAll, Policy.IgnoreLocal.Participant),
+            self._on_graph_data)
         self._graph_topic = topic
         self._announce()
 
@@ -444,15 +454,10 @@ class DdsTransport(Transport):
             self._check_open()
             dds_topic = self._topic(topic, type_name)
             subscription = DdsSubscription(self, node, topic, type_name, deliver, raw)
-            reader = DataReader(
+            subscription.attach(listening_reader(
                 self._participant, dds_topic,
-                endpoint_qos(qos, messages.type_hash(type_name), writer=False))
-            subscription.attach(reader)
-            # set once the reader is built: a listener given to the constructor can run
-            # before the reader is known to cyclonedds (it is handed None and takes nothing),
-            # and a transient local sample that arrives then is not signalled again
-            reader.set_listener(Listener(on_data_available=subscription.on_data_available))
-            subscription.on_data_available(reader)
+                endpoint_qos(qos, messages.type_hash(type_name), writer=False),
+                subscription.on_data_available))
             self._endpoints.add(subscription)
             self._graph.add_endpoint(node, subscription.guid, writer=False)
             self._announce()
