@@ -342,7 +342,7 @@ def run_inprocess(plan: MissionPlan, params: list[Path], progress: Progress,
     context alone: the environment (which child processes inherit) is left as it was."""
     from dsm_runtime.bag import BagWriter
     from dsm_runtime.bag.recorder import Recorder
-    from dsm_runtime.node_support import latched_qos
+    from dsm_runtime.cli.bag import qos_overrides
     from dsm_runtime.ros import rclpy
 
     with mock.patch.dict(os.environ, {'DSM_TRANSPORT': 'inprocess'}):
@@ -357,7 +357,7 @@ def run_inprocess(plan: MissionPlan, params: list[Path], progress: Progress,
         # the simulator publishes /clock; with an external vehicle the wall clock rules
         sim_time = rclpy.parameter.Parameter('use_sim_time', value=plan.vehicle == 'sim')
         nodes.append(Recorder(writer, RECORDED_TOPICS, node_name=RECORDER,
-                              qos_overrides={t: latched_qos() for t in LATCHED_TOPICS},
+                              qos_overrides=qos_overrides(recorder_qos(), 'recorder_qos()'),
                               parameter_overrides=[sim_time]))
         if live is not None:
             nodes.append(_foxglove_bridge(live, sim_time))

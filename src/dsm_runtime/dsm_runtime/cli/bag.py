@@ -38,9 +38,6 @@ def load_qos_overrides(path: str | None) -> dict[str, Any]:
     """rosbag2's --qos-profile-overrides-path file: {topic: {reliability: ..., ...}}."""
     if path is None:
         return {}
-    from dsm_runtime.ros import rclpy
-
-    qos = rclpy.qos
     file = Path(path)
     try:
         loaded = yaml.safe_load(file.read_text(encoding='utf-8')) or {}
@@ -49,6 +46,15 @@ def load_qos_overrides(path: str | None) -> dict[str, Any]:
     except yaml.YAMLError as err:
         where = yaml_error_line(err)
         raise CliError(f"QoS overrides file '{file}'{where}: malformed YAML") from None
+    return qos_overrides(loaded, file)
+
+
+def qos_overrides(loaded: object, file: object) -> dict[str, Any]:
+    """The QoS profiles by topic of rosbag2's override mapping (as its YAML file holds it;
+    ``file`` names it in errors)."""
+    from dsm_runtime.ros import rclpy
+
+    qos = rclpy.qos
     if not isinstance(loaded, dict):
         raise CliError(f"QoS overrides file '{file}' must map topic names to policies")
     policies = {'reliability': qos.ReliabilityPolicy, 'durability': qos.DurabilityPolicy,
