@@ -95,7 +95,9 @@ class TiltIntolerant(TrackedVehicle):
 
 @pytest.mark.parametrize(("cls", "params", "force", "detail"), [
     (TrackedVehicle, {}, [0.0, 0.0, 2.0e5], r"lift-off at t=0\.000 s: net downward load"),
-    (TrackedVehicle, {}, [0.0, 1.5e5, 0.0], r"vertical equilibrium singular at t=0\.000 s"),
+    # a lateral pull well past the last one with an equilibrium: at 150 kN, near that edge,
+    # the numpy reference ended on one CPU with no contact and on another still iterating
+    (TrackedVehicle, {}, [0.0, 3.0e5, 0.0], r"vertical equilibrium singular at t=0\.000 s"),
     (OneIteration, {}, [0.0, 0.0, 5.0e4], r"no vertical equilibrium at t=0\.000 s \(force "
      r"residual 1\.27e\+04 N after 1 iterations\)"),
     (TiltIntolerant, {}, [0.0, 0.0, 2.0e4], r"tipped over at t=0\.010 s: pitch=0\.00134 rad"),
