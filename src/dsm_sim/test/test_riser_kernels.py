@@ -1,5 +1,7 @@
 """The compiled riser kernels against the numpy reference they replace."""
 
+import copy
+
 import numpy as np
 import pytest
 
@@ -7,9 +9,11 @@ from dsm_sim.errors import PhysicsDivergenceError
 from dsm_sim.riser import RiserParams, RiserSystem
 from dsm_sim.riser.chain import EndMotion
 from dsm_sim.riser.rotation import exp_so3
+from dsm_sim.riser.step_kernel import advance_kernel, block_matvec_kernel
 
 VESSEL = np.array([0.0, 0.0, 0.0])
 TOW = np.array([100.0, 0.0, -998.5])
+DRIFT = np.array([0.0, 0.5, 0.0])  # vessel and tow point, m/s
 
 
 @pytest.fixture(scope="module")
@@ -26,6 +30,20 @@ def moving_state():
     return system, state
 
 
+@pytest.fixture(scope="module")
+def static_state():
+    """The Table-1 system's static shape (its hose end on the seabed)."""
+    system = RiserSystem(RiserParams())
+    system.solve_static(VESSEL, TOW)
+    return system.state
+
+
+def drifting_ends(t: float, vehicle: bool = True) -> tuple[EndMotion, EndMotion | None]:
+    """Vessel and (``vehicle``: else none) tow point drifting at DRIFT, at time t."""
+    return (EndMotion(VESSEL + DRIFT * t, DRIFT),
+            EndMotion(TOW + DRIFT * t, DRIFT) if vehicle else None)
+
+
 def test_connector_jacobian_kernel_matches_numpy(moving_state):
     system, s = moving_state
     model = system.model
@@ -40,14 +58,15 @@ def test_connector_jacobian_kernel_matches_numpy(moving_state):
         assert np.allclose(a, b, rtol=1e-6, atol=1e-7 * np.abs(a).max())
 
 
-@pytest.mark.parametrize(("waves", "lowered", "ends"), [
-    (False, 0.0, True), (True, 0.0, True), (False, 5.0, True), (False, 0.0, False)])
-def test_chain_forces_kernel_matches_numpy(moving_state, waves, lowered, ends):
-    """With and without waves, with the hose end pressed into the seabed, without ends."""
+@pytest.mark.parametrize(("ocean", "lowered", "ends"), [
+    ({}, 0.0, True), ({"wave_height": 3.0, "wave_period": 9.0}, 0.0, True), ({}, 5.0, True),
+    ({}, 0.0, False), ({"current_direction_deg": 30.0}, 0.0, True)])
+def test_chain_forces_kernel_matches_numpy(moving_state, ocean, lowered, ends):
+    """With and without waves, with the hose end pressed into the seabed, without ends, with
+    a current towards 30 degrees."""
     system, s = moving_state
-    if waves:
-        system = RiserSystem(RiserParams.from_dict({"ocean": {"wave_height": 3.0,
-                                                              "wave_period": 9.0}}))
+    if ocean:
+        system = RiserSystem(RiserParams.from_dict({"ocean": ocean}))
     s = s.copy()
     s.position[:, 2] -= lowered
     model = system.model
@@ -78,15 +97,73 @@ def test_step_kernels_match_numpy(moving_state):
     rng = np.random.default_rng(3)
     x = rng.standard_normal((model.n_bodies, 6))
     for block in (stiff, damp):
-        ref = block.matvec(x)
-        assert np.allclose(ref, block.matvec(x, compiled=True), rtol=1e-12,
-                           atol=1e-12 * np.abs(ref).max())
+        ref, new = block.matvec(x), np.empty_like(x)
+        block_matvec_kernel(block.diag, block.upper, block.lower, x, new)
+        assert np.allclose(ref, new, rtol=1e-12, atol=1e-12 * np.abs(ref).max())
     dq = 0.01 * x
     dq[::7, 3:] *= 1e-7
-    ref, new = s.advanced(dq), s.advanced(dq, compiled=True)
-    assert np.allclose(ref.position, new.position, rtol=0, atol=1e-12)
-    assert np.allclose(ref.rotation, new.rotation, rtol=0, atol=1e-14)
-    assert np.array_equal(ref.velocity, new.velocity)
+    ref = s.advanced(dq)
+    position, rotation = np.empty_like(s.position), np.empty_like(s.rotation)
+    advance_kernel(s.position, s.rotation, dq, position, rotation)
+    assert np.allclose(ref.position, position, rtol=0, atol=1e-12)
+    assert np.allclose(ref.rotation, rotation, rtol=0, atol=1e-14)
+
+
+def assert_states_close(ref, new, rtol, atol):
+    """Each array of the states within rtol and atol times its largest reference value."""
+    for name in ("position", "rotation", "velocity", "angular_velocity"):
+        a, b = getattr(ref, name), getattr(new, name)
+        assert np.allclose(a, b, rtol=rtol, atol=atol * np.abs(a).max()), name
+
+
+@pytest.mark.parametrize("vehicle", [True, False])
+def test_compiled_theta_step_matches_numpy(static_state, vehicle, monkeypatch):
+    """The compiled step (``theta_step_kernel`` and the new state's loads) against the numpy
+    step of the same integrator, with its iteration matrix and cached loads, from the static
+    shape with the ends drifting (``vehicle``: else the hose end free): the new state, its
+    loads and the decisions to refresh the matrix."""
+    monkeypatch.setenv("DSM_SIM_KERNELS", "numba")
+    integrator = RiserSystem(RiserParams()).integrator
+    state, h, reused = static_state, 0.1, 0
+    for k in range(6):
+        start, end = drifting_ends(k * h, vehicle), drifting_ends((k + 1) * h, vehicle)
+        reference = copy.deepcopy(integrator)
+        reference.model.compiled = False
+        ref = reference.step(state, h, k * h, start, end)
+        before = integrator.factorizations
+        new = integrator.step(state, h, k * h, start, end)
+        reused += integrator.factorizations == before
+        assert (integrator.factorizations, integrator.partial_refreshes) == (
+            reference.factorizations, reference.partial_refreshes)
+        assert_states_close(ref, new, 1e-12, 1e-9)
+        ref_forces = reference.forces(ref, (k + 1) * h, *end)
+        new_forces = integrator.forces(new, (k + 1) * h, *end)
+        for name in ("generalized", "tension", "top_force", "bottom_force"):
+            a, b = getattr(ref_forces, name), getattr(new_forces, name)
+            assert np.allclose(a, b, rtol=1e-12, atol=1e-9 * np.abs(a).max()), name
+        state = new
+    assert reused > 0 or not vehicle  # the common path: the matrix reused, not refreshed
+
+
+def test_compiled_integrator_follows_numpy(static_state, monkeypatch):
+    """The compiled integrator and the numpy reference (LAPACK banded solver) on their own,
+    20 steps of 0.1 s from the static shape with the ends drifting: their Jacobian blocks and
+    solves differ in rounding, which the steps carry on."""
+    monkeypatch.setenv("DSM_SIM_KERNELS", "numba")
+    compiled = RiserSystem(RiserParams()).integrator
+    monkeypatch.setenv("DSM_SIM_KERNELS", "numpy")
+    reference = RiserSystem(RiserParams()).integrator
+    assert compiled.model.compiled and not reference.model.compiled
+    new = ref = static_state
+    for k in range(20):
+        start, end = drifting_ends(0.1 * k), drifting_ends(0.1 * (k + 1))
+        new = compiled.step(new, 0.1, 0.1 * k, start, end)
+        ref = reference.step(ref, 0.1, 0.1 * k, start, end)
+    assert compiled.factorizations == reference.factorizations < 20
+    assert_states_close(ref, new, 1e-6, 1e-6)
+    a = reference.forces(ref, 2.0, *end).bottom_force
+    b = compiled.forces(new, 2.0, *end).bottom_force
+    assert np.allclose(a, b, rtol=1e-6, atol=1e-6 * np.abs(a).max())
 
 
 def test_joint_gaps_kernel_matches_numpy(moving_state):

@@ -13,6 +13,7 @@ the stiff bending of an element into its light, nearly free spin about its own a
 from __future__ import annotations
 
 import dataclasses
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -21,9 +22,9 @@ from dsm_sim import kernels
 from dsm_sim.riser.chain_kernel import BALL, CLAMP, NO_JOINT, chain_forces_kernel
 from dsm_sim.riser.connector import ConnectorTable, ConnectorWrench, connector_wrench
 from dsm_sim.riser.connector_kernel import connector_jacobian_kernel
-from dsm_sim.riser.loads import SeabedContact, SeaState, morison_drag
+from dsm_sim.riser.loads import CurrentProfile, SeabedContact, SeaState, morison_drag
 from dsm_sim.riser.rotation import cross, exp_so3, log_so3, matvec, skew, tmatvec
-from dsm_sim.riser.step_kernel import advance_kernel, block_matvec_kernel, joint_gaps_kernel
+from dsm_sim.riser.step_kernel import joint_gaps_kernel
 from dsm_sim.validation import ParameterError
 
 _FD_STEP = 1e-6
@@ -114,15 +115,9 @@ class ChainState:
         return ChainState(self.position.copy(), self.rotation.copy(), self.velocity.copy(),
                           self.angular_velocity.copy())
 
-    def advanced(self, dq: np.ndarray, compiled: bool = False) -> ChainState:
-        """The state moved by dq (n, 6): translation + body-frame rotation vector
-        (``compiled``: by ``step_kernel.advance_kernel``)."""
-        if compiled:
-            position, rotation = np.empty_like(self.position), np.empty_like(self.rotation)
-            advance_kernel(self.position, self.rotation, np.ascontiguousarray(dq), position,
-                           rotation)
-            return ChainState(position, rotation, self.velocity.copy(),
-                              self.angular_velocity.copy())
+    def advanced(self, dq: np.ndarray) -> ChainState:
+        """The state moved by dq (n, 6): translation + body-frame rotation vector (the
+        reference of ``step_kernel.advance_kernel``)."""
         return ChainState(self.position + dq[:, :3],
                           np.matmul(self.rotation, exp_so3(dq[:, 3:])),
                           self.velocity.copy(), self.angular_velocity.copy())
@@ -149,12 +144,8 @@ class BlockMatrix:
     upper: np.ndarray
     lower: np.ndarray
 
-    def matvec(self, x: np.ndarray, compiled: bool = False) -> np.ndarray:
-        """A x for x (n, 6) (``compiled``: by ``step_kernel.block_matvec_kernel``)."""
-        if compiled:
-            y = np.empty_like(x)
-            block_matvec_kernel(self.diag, self.upper, self.lower, np.ascontiguousarray(x), y)
-            return y
+    def matvec(self, x: np.ndarray) -> np.ndarray:
+        """A x for x (n, 6) (the reference of ``step_kernel.block_matvec_kernel``)."""
         y = np.einsum("nij,nj->ni", self.diag, x)
         y[:-1] += np.einsum("nij,nj->ni", self.upper, x[1:])
         y[1:] += np.einsum("nij,nj->ni", self.lower, x[:-1])
@@ -200,7 +191,8 @@ class ChainModel:
             (axis, sign): exp_so3(sign * _FD_STEP * np.eye(3)[axis])
             for axis in range(3) for sign in (1.0, -1.0)
         }
-        self._end_tables = _end_tables(top, bottom)
+        self.end_tables = _end_tables(top, bottom)  # as the kernels take the end joints
+        self._current = _current_tables(sea.current)
         self._no_acceleration = np.zeros((bodies.count, 3))
         self._seabed_tables = (np.zeros(bodies.count),) * 3
         self._fd_rotations = np.array([[self._fd_rot[(axis, sign)] for axis in range(3)]
@@ -225,7 +217,8 @@ class ChainModel:
         """Generalised forces of connectors, end joints and fluid / gravity loads
         (``waves=False``: current only, for the static shape)."""
         if self.compiled:
-            return self._compiled_forces(state, t, top_motion, bottom_motion, waves)
+            return self.compiled_forces(state, t, *self.end_motions(top_motion, bottom_motion),
+                                        waves=waves)
         b = self.bodies
         r, rot, v = state.position, state.rotation, state.velocity
         w = matvec(rot, state.angular_velocity)
@@ -265,25 +258,33 @@ class ChainModel:
         return ChainForces(gen, cw.local_force[:, 0], top_force, bottom_force,
                            cw.local_force, cw.local_moment)
 
-    def _compiled_forces(self, state: ChainState, t: float, top_motion: EndMotion | None,
-                         bottom_motion: EndMotion | None, waves: bool) -> ChainForces:
-        """``forces`` by ``chain_kernel.chain_forces_kernel``."""
-        b, n = self.bodies, self.n_bodies
-        # one memory layout for the kernel (the integrator's velocities are column slices)
-        r, rot, v, big_w = (np.ascontiguousarray(a) for a in (
-            state.position, state.rotation, state.velocity, state.angular_velocity))
-        if waves and self._has_waves:
-            water_v, water_a = self.sea.kinematics(r, t)
-        else:
-            water_v, water_a = self.sea.current.velocity(r[:, 2]), self._no_acceleration
-        kind, anchor, spring, rotational, reference = self._end_tables
+    def end_motions(self, top_motion: EndMotion | None, bottom_motion: EndMotion | None
+                    ) -> tuple[np.ndarray, np.ndarray]:
+        """The end joints' kinds (NO_JOINT also where the motion is None) and their ground
+        points' motions (2, 2, 3: position, velocity), as the kernels take them."""
+        kind = self.end_tables[0].copy()
         motion = np.zeros((2, 2, 3))
-        kind = kind.copy()
         for j, m in enumerate((top_motion, bottom_motion)):
             if m is None:
                 kind[j] = NO_JOINT
             else:
                 motion[j, 0], motion[j, 1] = m.position, m.velocity
+        return kind, motion
+
+    def compiled_forces(self, state: ChainState, t: float, end_kind: np.ndarray,
+                        end_motion: np.ndarray, *, waves: bool = True) -> ChainForces:
+        """``forces`` by ``chain_kernel.chain_forces_kernel``, the end motions as
+        ``end_motions`` gives them (without waves the kernel evaluates the current)."""
+        b, n = self.bodies, self.n_bodies
+        # one memory layout for the kernel (the statics' velocities are column slices)
+        r, rot, v, big_w = (np.ascontiguousarray(a) for a in (
+            state.position, state.rotation, state.velocity, state.angular_velocity))
+        waves = waves and self._has_waves
+        if waves:
+            water_v, water_a = self.sea.kinematics(r, t)
+        else:
+            water_v = water_a = self._no_acceleration  # not read
+        _, anchor, spring, rotational, reference = self.end_tables
         sb = self.seabed
         c = self.connectors
         gen = np.empty((n, 6))
@@ -291,12 +292,12 @@ class ChainModel:
         end_force = np.empty((2, 3))
         chain_forces_kernel(
             r, rot, v, big_w, c.stiffness, c.damping,
-            c.anchor_prev, c.anchor_next, water_v, water_a, bool(waves and self._has_waves),
+            c.anchor_prev, c.anchor_next, water_v, water_a, waves, *self._current,
             b.drag_normal, b.drag_axial, b.wet_weight, b.axial_load, b.added_mass,
             self._inertia_total, sb is not None, sb.level if sb is not None else 0.0,
             *(self._seabed_tables if sb is None else (sb.stiffness, sb.damping, sb.clearance)),
             -1 if self.friction_reaction is None else self.friction_reaction,
-            kind, anchor, spring, rotational, reference, motion, gen, local, end_force)
+            end_kind, anchor, spring, rotational, reference, end_motion, gen, local, end_force)
         return ChainForces(gen, local[0, :, 0], end_force[0], end_force[1], local[0], local[1])
 
     @staticmethod
@@ -568,6 +569,14 @@ def _cross3(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     a0, a1, a2 = a.tolist()
     b0, b1, b2 = b.tolist()
     return np.array([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
+
+
+def _current_tables(current: CurrentProfile) -> tuple[np.ndarray, np.ndarray]:
+    """The current as ``chain_kernel.current_velocity`` takes it: (base, amplitude, exponent,
+    depth) and the horizontal unit vector of ``direction_deg``."""
+    a = math.radians(current.direction_deg)
+    return (np.array([current.base, current.amplitude, current.exponent, current.depth]),
+            np.array([math.cos(a), math.sin(a), 0.0]))
 
 
 def _end_tables(top: EndJoint | None, bottom: EndJoint | None) -> tuple[np.ndarray, ...]:

@@ -1,7 +1,8 @@
 """Compiled generalised forces of the DEM chain: the loop over bodies of ``ChainModel.forces``
 (its numpy code is the reference) — connectors (eq. 8), Morison drag and added-mass inertia
 (eq. 9), wet weight, seabed contact, slurry friction (eq. 10) and its reaction at the pump,
-end joints, gyroscopic torque."""
+end joints, gyroscopic torque; the current's velocity profile (of ``CurrentProfile.velocity``)
+where there are no waves."""
 
 from __future__ import annotations
 
@@ -11,6 +12,7 @@ import numpy as np
 from numba import njit
 
 from dsm_sim.riser.connector_kernel import (
+    Vec,
     add,
     column,
     cross3,
@@ -30,12 +32,23 @@ NO_JOINT, BALL, CLAMP = 0, 1, 2
 
 
 @njit(cache=True)
+def current_velocity(z: float, current: np.ndarray, direction: np.ndarray) -> Vec:
+    """v_c(z) = base + amplitude clip((depth + z) / depth, 0, 1)^exponent along the horizontal
+    unit vector ``direction``; ``current`` = (base, amplitude, exponent, depth)."""
+    base, amplitude, exponent, depth = current[0], current[1], current[2], current[3]
+    s = min(max((depth + z) / depth, 0.0), 1.0)
+    speed = base + amplitude * s**exponent
+    return (speed * direction[0], speed * direction[1], speed * direction[2])
+
+
+@njit(cache=True)
 def chain_forces_kernel(
     position: np.ndarray, rotation: np.ndarray, velocity: np.ndarray, body_rate: np.ndarray,
     stiffness: np.ndarray, damping: np.ndarray, anchor_prev: np.ndarray, anchor_next: np.ndarray,
     water_velocity: np.ndarray, water_acceleration: np.ndarray, waves: bool,
-    drag_normal: np.ndarray, drag_axial: np.ndarray, wet_weight: np.ndarray,
-    axial_load: np.ndarray, added_mass: np.ndarray, inertia_total: np.ndarray,
+    current: np.ndarray, current_direction: np.ndarray, drag_normal: np.ndarray,
+    drag_axial: np.ndarray, wet_weight: np.ndarray, axial_load: np.ndarray,
+    added_mass: np.ndarray, inertia_total: np.ndarray,
     seabed: bool, seabed_level: float, seabed_stiffness: np.ndarray,
     seabed_damping: np.ndarray, seabed_clearance: np.ndarray, friction_reaction: int,
     end_kind: np.ndarray, end_anchor: np.ndarray, end_spring: np.ndarray,
@@ -49,7 +62,9 @@ def chain_forces_kernel(
     End joints j = 0 (top, body 0) and 1 (bottom, body n - 1): ``end_kind`` (NO_JOINT, BALL,
     CLAMP), ``end_anchor`` (2, 3), ``end_spring`` (2, 2) stiffness and damping,
     ``end_rotational`` (2, 2, 3) rotational stiffness and damping, ``end_reference`` (2, 3, 3),
-    ``end_motion`` (2, 2, 3) ground point position and velocity.
+    ``end_motion`` (2, 2, 3) ground point position and velocity. The water's velocity and
+    acceleration are ``water_velocity`` and ``water_acceleration`` with ``waves``, else the
+    ``current`` (``current_velocity``) and none.
     """
     n = position.shape[0]
     gen[:] = 0.0
@@ -74,7 +89,9 @@ def chain_forces_kernel(
     for b in range(n):
         rot = load_mat(rotation[b])
         axis = column(rot, 0)
-        u = sub(load_vec(water_velocity[b]), load_vec(velocity[b]))
+        water = (load_vec(water_velocity[b]) if waves
+                 else current_velocity(position[b, 2], current, current_direction))
+        u = sub(water, load_vec(velocity[b]))
         ut = u[0] * axis[0] + u[1] * axis[1] + u[2] * axis[2]
         un = (u[0] - ut * axis[0], u[1] - ut * axis[1], u[2] - ut * axis[2])
         un_mag = math.sqrt(un[0] * un[0] + un[1] * un[1] + un[2] * un[2])

@@ -12,7 +12,8 @@ joints' wrench as the vessel and vehicle move by Dg over the step. The iteration
 banded with 11 sub- and super-diagonals; its LU factors (LAPACK dgbtrf) are kept and reused
 for ``jacobian_interval`` steps, so a step costs one load evaluation and one banded
 back-substitution (dgbtrs), O(n) (with the compiled kernels: the block Thomas algorithm,
-``BlockThomasSolver``). The matrix is rebuilt after ``jacobian_interval`` steps,
+``BlockThomasSolver``, and the whole step in two kernels: ``step_kernel.theta_step_kernel``
+and the new state's loads). The matrix is rebuilt after ``jacobian_interval`` steps,
 when the step size changes, or when a connector tension has changed by a quarter (the
 geometric stiffness follows it). As soon as a body axis has turned by more than
 ``jacobian_rotation`` since its connectors' blocks were computed, the blocks at every body
@@ -32,7 +33,12 @@ from scipy.linalg import lapack
 
 from dsm_sim.errors import PhysicsDivergenceError
 from dsm_sim.riser.chain import BlockMatrix, ChainForces, ChainModel, ChainState, EndMotion
-from dsm_sim.riser.step_kernel import block_factor_kernel, block_solve_kernel
+from dsm_sim.riser.step_kernel import (
+    block_factor_kernel,
+    block_solve_kernel,
+    staleness_kernel,
+    theta_step_kernel,
+)
 from dsm_sim.validation import in_range, positive, positive_int
 
 _BAND = 11  # 6 x 6 blocks coupling neighbours: 11 sub- and 11 super-diagonals
@@ -104,12 +110,18 @@ class BlockThomasSolver:
             raise PhysicsDivergenceError(
                 "riser", f"singular iteration matrix (block {singular} of the elimination)")
 
-    def solve(self, rhs: np.ndarray) -> np.ndarray:
+    @property
+    def factors(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The inverses D'_k^-1, gains G_k and upper blocks U_k that ``block_solve_kernel``
+        solves with."""
         if self._upper is None:
-            raise RuntimeError("BlockThomasSolver.solve called before factor")
+            raise RuntimeError("BlockThomasSolver used before factor")
+        return self._inverse, self._gain, self._upper
+
+    def solve(self, rhs: np.ndarray) -> np.ndarray:
         out = np.empty((self.n_bodies, 6))
-        block_solve_kernel(self._inverse, self._gain, self._upper,
-                           np.ascontiguousarray(rhs.reshape(self.n_bodies, 6)), out)
+        block_solve_kernel(*self.factors, np.ascontiguousarray(rhs.reshape(self.n_bodies, 6)),
+                           out)
         return out
 
 
@@ -125,6 +137,7 @@ class ThetaIntegrator:
         self._cos_limit = float(np.cos(limit))
         self._cos_batch = float(np.cos(0.5 * limit))
         self._axes: np.ndarray | None = None
+        self._alignment = np.empty(model.n_bodies)
         self.solver: BandedBlockSolver | BlockThomasSolver = (
             BlockThomasSolver(model.n_bodies) if model.compiled
             else BandedBlockSolver(model.n_bodies))
@@ -192,29 +205,68 @@ class ThetaIntegrator:
     ) -> ChainState:
         """Advance from t to t + h; ``start`` / ``end`` are the (top, bottom) end motions."""
         positive("dt", h)
-        model = self.model
         forces = self.forces(state, t, *start)
-        if (self._stiffness is None or self._h != h or self._age >= self.jacobian_interval
-                or np.max(np.abs(forces.tension - self._tension) / self._tension_scale)
-                > _TENSION_CHANGE):
+        if self._stiffness is None or self._h != h or self._age >= self.jacobian_interval:
             self._refresh(state, h, *start)
         else:
-            alignment = np.einsum("ij,ij->i", self._axes, state.rotation[:, :, 0])
-            if np.min(alignment) < self._cos_limit:  # with it, the bodies half as far turned
-                self._refresh(state, h, *start, turned=alignment < self._cos_batch)
+            change, aligned = self._staleness(forces.tension, state.rotation)
+            if change > _TENSION_CHANGE:
+                self._refresh(state, h, *start)
+            elif aligned < self._cos_limit:  # with it, the bodies half as far turned
+                self._refresh(state, h, *start, turned=self._alignment < self._cos_batch)
+        self._age += 1
+        if self.model.compiled:
+            return self._compiled_step(state, h, t, forces, start, end)
+        return self._numpy_step(state, h, t, forces, start, end)
+
+    def _staleness(self, tension: np.ndarray, rotation: np.ndarray) -> tuple[float, float]:
+        """The largest relative change of a connector tension since the matrix was built and
+        the smallest cosine of a body axis' turn since its blocks were (the cosines into
+        ``_alignment``), by ``step_kernel.staleness_kernel`` when compiled."""
+        if self.model.compiled:
+            return staleness_kernel(tension, self._tension, self._tension_scale, self._axes,
+                                    rotation, self._alignment)
+        np.einsum("ij,ij->i", self._axes, rotation[:, :, 0], out=self._alignment)
+        return (float(np.max(np.abs(tension - self._tension) / self._tension_scale)),
+                float(np.min(self._alignment)))
+
+    def _numpy_step(self, state: ChainState, h: float, t: float, forces: ChainForces,
+                    start: tuple[EndMotion | None, EndMotion | None],
+                    end: tuple[EndMotion | None, EndMotion | None]) -> ChainState:
+        """The theta step (module docstring) in numpy, the reference of ``_compiled_step``."""
+        model = self.model
         th = self.theta
         u = np.concatenate((state.velocity, state.angular_velocity), axis=1)
-        rhs = h * forces.generalized + (h * h * th) * self._stiffness.matvec(u, model.compiled)
+        rhs = h * forces.generalized + (h * h * th) * self._stiffness.matvec(u)
         for joint, m0, m1, k in ((model.top, start[0], end[0], 0),
                                  (model.bottom, start[1], end[1], model.n_bodies - 1)):
             if joint is not None and m0 is not None and m1 is not None:
                 rhs[k] += (h * th) * model.end_forcing(
                     state, k, joint, m1.position - m0.position, m1.velocity - m0.velocity)
         du = self.solver.solve(rhs)
-        new = state.advanced(h * (u + th * du), model.compiled)
+        new = state.advanced(h * (u + th * du))
         u1 = u + du
         new.velocity = u1[:, :3]
         new.angular_velocity = u1[:, 3:]
-        self._age += 1
         self._forces = model.forces(new, t + h, *end)
+        return new
+
+    def _compiled_step(self, state: ChainState, h: float, t: float, forces: ChainForces,
+                       start: tuple[EndMotion | None, EndMotion | None],
+                       end: tuple[EndMotion | None, EndMotion | None]) -> ChainState:
+        """The theta step by ``step_kernel.theta_step_kernel`` and the new state's loads by
+        ``ChainModel.compiled_forces``: two kernel calls, no numpy arithmetic around them."""
+        model = self.model
+        stiff = self._stiffness
+        start_kind, start_motion = model.end_motions(*start)
+        end_kind, end_motion = model.end_motions(*end)
+        # one memory layout for the kernel (a state set from outside may hold column slices)
+        arrays = [np.ascontiguousarray(a) for a in (
+            state.position, state.rotation, state.velocity, state.angular_velocity)]
+        new = ChainState(*(np.empty_like(a) for a in arrays))
+        theta_step_kernel(*arrays, forces.generalized, *self.solver.factors, stiff.diag,
+                          stiff.upper, stiff.lower, *model.end_tables[1:3], start_kind,
+                          start_motion, end_kind, end_motion, h, self.theta, new.position,
+                          new.rotation, new.velocity, new.angular_velocity)
+        self._forces = model.compiled_forces(new, t + h, end_kind, end_motion)
         return new

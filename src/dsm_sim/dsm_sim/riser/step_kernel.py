@@ -1,7 +1,9 @@
 """Compiled pieces of the integrator's step: the block-tridiagonal product, the state
-update with body-frame rotation vectors and the connectors' gaps of the divergence check
+update with body-frame rotation vectors, the block Thomas algorithm, the whole theta step
+and its checks of the iteration matrix, and the connectors' gaps of the divergence check
 (the numpy references are ``BlockMatrix.matvec``, ``ChainState.advanced`` with
-``rotation.exp_so3`` and ``ChainModel.joint_gaps``)."""
+``rotation.exp_so3``, the LAPACK banded solver, ``ThetaIntegrator`` without the compiled
+kernels and ``ChainModel.joint_gaps``)."""
 
 from __future__ import annotations
 
@@ -9,6 +11,9 @@ import math
 
 import numpy as np
 from numba import njit
+
+from dsm_sim.riser.chain_kernel import NO_JOINT
+from dsm_sim.riser.connector_kernel import Vec, cross3, load_mat, load_vec, mtv, sub
 
 _SMALL = 1e-8
 
@@ -157,8 +162,10 @@ def block_solve_kernel(inverse: np.ndarray, gain: np.ndarray, upper: np.ndarray,
             for j in range(6):
                 acc += gain[k, i, j] * y[k, j]
             y[k + 1, i] -= acc
+    r = np.empty(6)
     for k in range(n - 1, -1, -1):
-        r = y[k].copy()
+        for i in range(6):
+            r[i] = y[k, i]
         if k < n - 1:
             for i in range(6):
                 acc = 0.0
@@ -170,3 +177,87 @@ def block_solve_kernel(inverse: np.ndarray, gain: np.ndarray, upper: np.ndarray,
             for j in range(6):
                 acc += inverse[k, i, j] * r[j]
             out[k, i] = acc
+
+
+@njit(cache=True)
+def staleness_kernel(tension: np.ndarray, reference: np.ndarray, scale: np.ndarray,
+                     axes: np.ndarray, rotation: np.ndarray,
+                     alignment: np.ndarray) -> tuple[float, float]:
+    """The iteration matrix's age in the loads and the bodies' turns: max_k |T_k - T'_k| / s_k
+    over the connectors (T' the tensions it was built with) and min_k of the cosines
+    a_k . R_k e_x of the body axes' turns since ``axes``, which go into ``alignment``; NaN
+    if a term is, as numpy's max and min."""
+    change = 0.0
+    for k in range(tension.shape[0]):
+        d = abs(tension[k] - reference[k]) / scale[k]
+        if d > change or d != d:
+            change = d
+    aligned = math.inf
+    for k in range(rotation.shape[0]):
+        a = (axes[k, 0] * rotation[k, 0, 0] + axes[k, 1] * rotation[k, 1, 0]
+             + axes[k, 2] * rotation[k, 2, 0])
+        alignment[k] = a
+        if a < aligned or a != a:
+            aligned = a
+    return change, aligned
+
+
+@njit(cache=True)
+def end_forcing(rotation: np.ndarray, anchor: np.ndarray, spring: np.ndarray,
+                dp: Vec, dv: Vec) -> tuple[Vec, Vec]:
+    """B Dg of an end joint (``ChainModel.end_forcing``): the change of its force
+    f = k dp + c dv and of its body-frame torque a x (R^T f) as its ground point moves."""
+    f = (spring[0] * dp[0] + spring[1] * dv[0], spring[0] * dp[1] + spring[1] * dv[1],
+         spring[0] * dp[2] + spring[1] * dv[2])
+    return f, cross3(load_vec(anchor), mtv(load_mat(rotation), f))
+
+
+@njit(cache=True)
+def theta_step_kernel(
+    position: np.ndarray, rotation: np.ndarray, velocity: np.ndarray, body_rate: np.ndarray,
+    generalized: np.ndarray, inverse: np.ndarray, gain: np.ndarray, upper: np.ndarray,
+    stiffness_diag: np.ndarray, stiffness_upper: np.ndarray, stiffness_lower: np.ndarray,
+    end_anchor: np.ndarray, end_spring: np.ndarray, start_kind: np.ndarray,
+    start_motion: np.ndarray, end_kind: np.ndarray, end_motion: np.ndarray, h: float,
+    theta: float, new_position: np.ndarray, new_rotation: np.ndarray,
+    new_velocity: np.ndarray, new_body_rate: np.ndarray,
+) -> None:
+    """One step of the linearly implicit theta-method (``integrator``): with u = (v, W),
+    (M - h theta D - (h theta)^2 K) Du = h F + h^2 theta K u + h theta B Dg solved by the
+    block Thomas factors (``block_factor_kernel``), r, R moved by Dq = h (u + theta Du) and
+    u + Du the new velocities. B Dg of end joint j (``end_forcing``; ``end_anchor``,
+    ``end_spring`` as ``chain_forces_kernel`` takes them) where it has a ground point both at
+    the start and at the end of the step (``start_kind``, ``end_kind`` not NO_JOINT)."""
+    n = position.shape[0]
+    u = np.empty((n, 6))
+    for k in range(n):
+        for i in range(3):
+            u[k, i] = velocity[k, i]
+            u[k, 3 + i] = body_rate[k, i]
+    rhs = np.empty((n, 6))
+    block_matvec_kernel(stiffness_diag, stiffness_upper, stiffness_lower, u, rhs)
+    c = h * h * theta
+    for k in range(n):
+        for i in range(6):
+            rhs[k, i] = h * generalized[k, i] + c * rhs[k, i]
+    for j in range(2):
+        if start_kind[j] == NO_JOINT or end_kind[j] == NO_JOINT:
+            continue
+        k = 0 if j == 0 else n - 1
+        f, torque = end_forcing(rotation[k], end_anchor[j], end_spring[j],
+                                sub(load_vec(end_motion[j, 0]), load_vec(start_motion[j, 0])),
+                                sub(load_vec(end_motion[j, 1]), load_vec(start_motion[j, 1])))
+        for i in range(3):
+            rhs[k, i] += (h * theta) * f[i]
+            rhs[k, 3 + i] += (h * theta) * torque[i]
+    du = np.empty((n, 6))
+    block_solve_kernel(inverse, gain, upper, rhs, du)
+    dq = np.empty((n, 6))
+    for k in range(n):
+        for i in range(6):
+            dq[k, i] = h * (u[k, i] + theta * du[k, i])
+    advance_kernel(position, rotation, dq, new_position, new_rotation)
+    for k in range(n):
+        for i in range(3):
+            new_velocity[k, i] = u[k, i] + du[k, i]
+            new_body_rate[k, i] = u[k, 3 + i] + du[k, 3 + i]
