@@ -3,6 +3,9 @@
 from __future__ import annotations
 
 import re
+import threading
+import time
+from collections.abc import Callable
 
 import pytest
 
@@ -83,6 +86,67 @@ def test_use_sim_time_follows_clock_and_drives_timers(context):
         executor.spin_once(timeout_sec=0)
     assert fired[4:] == [int(6.5e9), int(7.0e9)]
     assert sim.get_clock().now().nanoseconds > int(1e18)  # wall clock for the other node
+
+
+def test_timers_made_reset_or_moved_back_between_callbacks_fire_on_time(context):
+    """The executor skips looking at its timers while no clock has reached the earliest next
+    call: a timer made or reset since, and a clock gone back, must still be seen."""
+    sim = rclpy.create_node('sim', context=context)
+    node = rclpy.create_node(
+        'controller', context=context,
+        parameter_overrides=[rclpy.parameter.Parameter('use_sim_time', value=True)])
+    clock_pub = sim.create_publisher(ClockMsg, '/clock', 10)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(sim)
+    executor.add_node(node)
+    fired: list[tuple[str, float]] = []
+
+    def now() -> float:
+        return node.get_clock().now().nanoseconds / 1e9
+
+    def tick(name: str) -> Callable[[], None]:
+        return lambda: fired.append((name, now()))
+
+    slow = node.create_timer(10.0, tick('slow'))
+
+    def advance_to(seconds: float) -> None:
+        clock_pub.publish(ClockMsg(clock=Time(seconds=seconds).to_msg()))
+        for _ in range(3):
+            executor.spin_once(timeout_sec=0)
+
+    advance_to(1.0)
+    fast = node.create_timer(0.5, tick('fast'))  # made after the executor's scan, due at 1.5 s
+    advance_to(1.5)
+    assert fired == [('fast', 1.5)]
+    fast.cancel()
+    advance_to(2.0)
+    slow.reset()  # restarted at 2 s: due at 12 s, not 10 s
+    advance_to(10.0)
+    fast.reset()  # again every 0.5 s from 10 s
+    advance_to(10.5)
+    assert fired == [('fast', 1.5), ('fast', 10.5)]
+    fast.cancel()
+    advance_to(12.0)
+    assert fired[-1] == ('slow', 12.0)
+    advance_to(3.0)  # the clock goes back (a bag replayed again): the period starts anew
+    advance_to(13.0)
+    assert fired[-1] == ('slow', 13.0)
+
+
+def test_a_timer_made_from_another_thread_wakes_a_waiting_spin(context):
+    node = rclpy.create_node('ticker', context=context)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(node)
+    node.create_timer(3600.0, lambda: None)
+    executor.spin_once(timeout_sec=0)  # the executor has seen its timers
+    fired = threading.Event()
+    maker = threading.Thread(target=lambda: node.create_timer(0.001, fired.set))
+    maker.start()
+    deadline = time.monotonic() + 30.0
+    while not fired.is_set() and time.monotonic() < deadline:
+        executor.spin_once(timeout_sec=1.0)
+    maker.join()
+    assert fired.is_set()
 
 
 def test_use_sim_time_can_be_switched_off(context):

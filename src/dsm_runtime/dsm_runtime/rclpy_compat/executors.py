@@ -3,6 +3,11 @@
 Each ``spin_once`` runs one ready callback: due timers first, then queued messages in
 arrival order, then tasks. Timers on a clock following /clock fire when a received /clock
 message moves the clock past their next call time.
+
+Between callbacks the executor keeps, for each clock that drives one of its timers, the
+earliest next call and the time the clock read then: while no clock has reached its earliest
+call (or gone back), no timer can be due and the timers are not looked at one by one. A timer
+made, reset or given a new period wakes the executor, which forgets these deadlines.
 """
 
 from __future__ import annotations
@@ -11,6 +16,7 @@ import inspect
 import time as _time
 from collections.abc import Callable, Coroutine
 
+from .clock import ROSClock
 from .context import Context, get_default_context
 from .task import Future, Task
 
@@ -43,6 +49,8 @@ class Executor:
         self._nodes: list[object] = []
         self._tasks: list[Task] = []
         self._is_shutdown = False
+        # (clock, earliest next call, the clock's reading then) of the last scan of the timers
+        self._deadlines: list[tuple[object, int, int]] | None = None
 
     @property
     def context(self) -> Context:
@@ -70,8 +78,9 @@ class Executor:
         return list(self._nodes)
 
     def wake(self) -> None:
-        """Wake the executor from waiting."""
-        with self._context.wake:
+        """Wake the executor from waiting (and look at every timer again)."""
+        with self._context.wake:  # the lock the timers are scanned under
+            self._deadlines = None
             self._context.wake.notify_all()
 
     def create_task(self, callback: Callable | Coroutine, *args: object,
@@ -144,17 +153,42 @@ class Executor:
 
     def _due_timer(self) -> tuple[object | None, float | None]:
         """A timer to run now, or None and the wall seconds until the next one may be due."""
+        deadlines = self._deadlines
+        if deadlines is None:
+            return self._scan_timers()
         wait: float | None = None
+        for clock, due_ns, seen_ns in deadlines:
+            now = clock._now_ns()
+            if now >= due_ns or now < seen_ns:
+                return self._scan_timers()
+            if not _follows_ros_time(clock):
+                seconds = (due_ns - now) / 1e9
+                wait = seconds if wait is None else min(wait, seconds)
+        return None, wait
+
+    def _scan_timers(self) -> tuple[object | None, float | None]:
+        """``_due_timer`` by every timer; keeps the deadlines of its clocks for the next calls."""
+        wait: float | None = None
+        earliest: dict[object, list[int]] = {}
         for node in self._nodes:
             for timer in node.timers:
                 remaining = timer.ready_in_ns()
                 if remaining is None:
                     continue
                 if remaining <= 0:
+                    self._deadlines = None  # it runs now: its next call moves
                     return timer, 0.0
+                clock = timer.clock
+                now = clock._now_ns()
+                entry = earliest.get(clock)
+                if entry is None:
+                    earliest[clock] = [now + remaining, now]
+                else:
+                    entry[0] = min(entry[0], now + remaining)
                 if not timer.follows_ros_time():
                     seconds = remaining / 1e9
                     wait = seconds if wait is None else min(wait, seconds)
+        self._deadlines = [(clock, due, seen) for clock, (due, seen) in earliest.items()]
         return None, wait
 
     def _take_task(self) -> Task | None:
@@ -194,6 +228,11 @@ class Executor:
                     return None
                 if not context.ok():
                     raise ExternalShutdownException()
+
+
+def _follows_ros_time(clock: object) -> bool:
+    """Does the clock advance only with /clock messages (as ``Timer.follows_ros_time``)?"""
+    return isinstance(clock, ROSClock) and clock.ros_time_is_active
 
 
 def _skip() -> None:
