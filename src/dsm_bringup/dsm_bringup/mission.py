@@ -340,8 +340,8 @@ def run_inprocess(plan: MissionPlan, params: list[Path], progress: Progress,
     """All nodes and the recorder on one executor in this process (and the Foxglove bridge
     to ``live``, a LiveView); the sim's exit status. The transport is chosen for this
     context alone: the environment (which child processes inherit) is left as it was."""
-    from dsm_runtime.bag import BagWriter
     from dsm_runtime.bag.recorder import Recorder
+    from dsm_runtime.bag.writer_process import BagWriterProcess
     from dsm_runtime.cli.bag import qos_overrides
     from dsm_runtime.ros import rclpy
 
@@ -353,7 +353,8 @@ def run_inprocess(plan: MissionPlan, params: list[Path], progress: Progress,
         _build_nodes(plan.nodes, nodes)
         _check_declared(plan, nodes)
         _build_user_nodes(plan.user_nodes, nodes)
-        writer = BagWriter(plan.out, custom_data=plan.custom_data)
+        # the MCAP encoding, compression and file I/O on another core
+        writer = BagWriterProcess(plan.out, custom_data=plan.custom_data)
         # the simulator publishes /clock; with an external vehicle the wall clock rules
         sim_time = rclpy.parameter.Parameter('use_sim_time', value=plan.vehicle == 'sim')
         nodes.append(Recorder(writer, RECORDED_TOPICS, node_name=RECORDER,

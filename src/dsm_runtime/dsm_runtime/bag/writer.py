@@ -26,12 +26,22 @@ from .errors import BagError
 from .metadata import BagSummary, TopicRecord, bag_information, dump_information, write_metadata
 from .qos import parse_qos_profiles
 
-_COMPRESSION = {'zstd': CompressionType.ZSTD, 'lz4': CompressionType.LZ4,
+COMPRESSION = {'zstd': CompressionType.ZSTD, 'lz4': CompressionType.LZ4,
                 'none': CompressionType.NONE}
 LIBRARY = 'dsm_runtime'
 
 
-def _custom_value(key: str, value: object) -> str:
+def make_bag_directory(path: Path) -> None:
+    """Create the bag's directory; BagError if it exists and is not empty, or cannot be made."""
+    if path.exists() and (not path.is_dir() or any(path.iterdir())):
+        raise BagError(f"bag directory '{path}' already exists and is not empty")
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        raise BagError(f"cannot create bag '{path}': {err.strerror}") from None
+
+
+def custom_value(key: str, value: object) -> str:
     """custom_data holds strings; other values are stored as their JSON text."""
     if isinstance(value, str):
         return value
@@ -47,21 +57,19 @@ class BagWriter:
     def __init__(self, path: str | os.PathLike[str], *, compression: str = 'zstd',
                  custom_data: Mapping[str, object] | None = None,
                  chunk_size: int = 1024 * 1024, flush_interval: float | None = 1.0) -> None:
-        if compression not in _COMPRESSION:
+        if compression not in COMPRESSION:
             raise BagError(f"compression '{compression}' is not one of zstd, lz4, none")
         self.path = Path(path)
-        if self.path.exists() and (not self.path.is_dir() or any(self.path.iterdir())):
-            raise BagError(f"bag directory '{self.path}' already exists and is not empty")
+        make_bag_directory(self.path)
+        self.mcap_path = self.path / f'{self.path.name}_0.mcap'
         try:
-            self.path.mkdir(parents=True, exist_ok=True)
-            self.mcap_path = self.path / f'{self.path.name}_0.mcap'
             self._stream = self.mcap_path.open('xb')
         except OSError as err:
             raise BagError(f"cannot create bag '{self.path}': {err.strerror}") from None
         self._mcap = McapWriter(self._stream, chunk_size=chunk_size,
-                                compression=_COMPRESSION[compression])
+                                compression=COMPRESSION[compression])
         self._mcap.start(profile='ros2', library=LIBRARY)
-        self._custom_data = {k: _custom_value(k, v) for k, v in (custom_data or {}).items()}
+        self._custom_data = {k: custom_value(k, v) for k, v in (custom_data or {}).items()}
         self._topics: dict[str, tuple[int, TopicRecord]] = {}
         self._records: dict[int, TopicRecord] = {}
         self._schemas: dict[str, int] = {}
@@ -113,7 +121,7 @@ class BagWriter:
 
     def set_custom_data(self, key: str, value: object) -> None:
         """Add or replace one custom_data entry (written at close)."""
-        self._custom_data[key] = _custom_value(key, value)
+        self._custom_data[key] = custom_value(key, value)
 
     # -- messages -----------------------------------------------------------------------
     def write(self, handle: int, timestamp_ns: int, data: bytes) -> None:
