@@ -16,7 +16,7 @@ seabed at z = -water_depth, which is the frame every output here uses.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -219,7 +219,7 @@ class MiningSystem:
         x, y, z, roll, pitch, yaw = self.vehicle.pose
         towed = self.towed.snapshot(yaw)
         return SystemSnapshot(
-            **{f.name: getattr(towed, f.name) for f in fields(RiserSnapshot)},
+            **vars(towed),  # the riser snapshot's fields
             vehicle_position=np.array([x, y, z - self.depth]),
             vehicle_rpy=(roll, pitch, yaw),
             vehicle_velocity_body=self.vehicle.velocity_body,

@@ -295,17 +295,18 @@ class TrackedVehicle:
         normal = self._pressure * area
         long_f, lat_f = self._shear[0], self._shear[1]
         ground = (st.u - st.r * self._half_gauge, st.u + st.r * self._half_gauge)
+        # per track (rows: sinkage, traction, lateral and normal force): one reduction
+        sums = np.vstack((self._sinkage, long_f, lat_f, normal)).reshape(4, 2, n_el).sum(
+            axis=2).tolist()
         tracks = []
-        for k, sl in enumerate((slice(0, n_el), slice(n_el, 2 * n_el))):
+        for k in range(2):
             speed = st.track_speed[k]
             tracks.append(TrackOutputs(
                 track_speed=speed, sprocket_speed=speed / self.params.sprocket_radius,
                 ground_speed=ground[k],
                 slip=slip_ratio(speed, ground[k], self.params.slip_speed_epsilon),
-                mean_sinkage=float(np.mean(self._sinkage[sl])),
-                traction=float(np.sum(long_f[sl])), lateral_force=float(np.sum(lat_f[sl])),
-                normal_force=float(np.sum(normal[sl])),
-                compaction_resistance=(res_l, res_r)[k],
+                mean_sinkage=sums[0][k] / n_el, traction=sums[1][k], lateral_force=sums[2][k],
+                normal_force=sums[3][k], compaction_resistance=(res_l, res_r)[k],
             ))
         (soil_x, soil_y, soil_n, comp_n, fluid_x, fluid_y, fluid_n,
          tow_x, tow_y, tow_z, tow_n) = forces

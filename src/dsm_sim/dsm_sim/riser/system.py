@@ -63,9 +63,9 @@ def _vector(name: str, value: object) -> np.ndarray:
     return arr
 
 
-def _tilt(axis: np.ndarray) -> np.ndarray:
-    """Angle of unit axes (pointing down the riser) from the downward vertical."""
-    return np.arccos(np.clip(-axis[..., 2], -1.0, 1.0))
+def _tilt_of(downward: float) -> float:
+    """Angle from the downward vertical of a unit axis whose downward component is given."""
+    return math.acos(min(max(downward, -1.0), 1.0))
 
 
 class RiserSystem:
@@ -96,6 +96,8 @@ class RiserSystem:
         self.pump_index = n_r
         self.buffer_index = n_r + 1
         self.flexible_slice = slice(n_r + 2, n_r + 2 + n_f)
+        self._module_index = np.array([n_r + 2 + host for host in self.module_hosts], dtype=int)
+        self._half_lengths = 0.5 * self.lengths[:, None]
 
         k_r, c_r = rigid.stiffness(), rigid.damping()
         k_f, c_f = flex.stiffness(), flex.damping()
@@ -247,17 +249,17 @@ class RiserSystem:
         s = self.state
         forces = self.integrator.forces(s, self.time, self._top, self._bottom)
         axis = s.rotation[:, :, 0]
-        half = 0.5 * self.lengths[:, None]
-        joints = np.concatenate([s.position - half * axis, s.position[-1:] + half[-1:] * axis[-1:]])
-        top_on_riser = -forces.top_force
-        tension = np.concatenate([
-            [float(top_on_riser @ -axis[0])], forces.tension,
-            [float(-forces.bottom_force @ axis[-1])],
-        ])
-        hang_off = joints[0]
-        chord = s.position[self.buffer_index] - hang_off
-        rigid_angle = float(np.arccos(np.clip(-chord[2] / np.linalg.norm(chord), -1.0, 1.0)))
-        flex_start = self.flexible_slice.start
+        offset = self._half_lengths * axis
+        joints = np.empty((len(self.lengths) + 1, 3))
+        np.subtract(s.position, offset, out=joints[:-1])
+        np.add(s.position[-1], offset[-1], out=joints[-1])
+        top, bottom = forces.top_force.tolist(), forces.bottom_force.tolist()
+        first, last = axis[0].tolist(), axis[-1].tolist()
+        tension = np.empty(len(forces.tension) + 2)
+        tension[1:-1] = forces.tension
+        tension[0] = top[0] * first[0] + top[1] * first[1] + top[2] * first[2]
+        tension[-1] = -(bottom[0] * last[0] + bottom[1] * last[1] + bottom[2] * last[2])
+        cx, cy, cz = (s.position[self.buffer_index] - joints[0]).tolist()
         return RiserOutputs(
             time=self.time,
             positions=s.position.copy(),
@@ -265,15 +267,16 @@ class RiserSystem:
             joint_positions=joints,
             arc_length=self.arc_length.copy(),
             tension=tension,
-            top_tension=float(np.linalg.norm(forces.top_force)),
+            top_tension=math.sqrt(top[0] * top[0] + top[1] * top[1] + top[2] * top[2]),
             top_force=forces.top_force.copy(),
             vehicle_force=forces.bottom_force.copy(),
             buffer_position=s.position[self.buffer_index].copy(),
             buffer_orientation=quaternion_xyzw(s.rotation[self.buffer_index]),
-            module_positions=s.position[[flex_start + h for h in self.module_hosts]].copy(),
-            rigid_angle=rigid_angle,
-            rigid_max_tilt=float(np.max(_tilt(axis[self.rigid_slice]))),
-            top_angle=float(_tilt(axis[0])),
+            module_positions=s.position[self._module_index],
+            rigid_angle=_tilt_of(-cz / math.sqrt(cx * cx + cy * cy + cz * cz)),
+            # the largest tilt is that of the least downward axis
+            rigid_max_tilt=_tilt_of(-float(axis[self.rigid_slice, 2].max())),
+            top_angle=_tilt_of(-first[2]),
         )
 
 
