@@ -205,10 +205,9 @@ class MiningSystem:
         dt_v = self.coupling.vehicle_dt
         current = self._current_at_vehicle()
         for _ in range(steps):
-            for _ in range(self._substeps):
-                self._tow_force += self._relax * (self._riser_force - self._tow_force)
-                self.vehicle.step(dt_v, tow_force_world=self._tow_force,
-                                  current_world=current)
+            self.vehicle.advance(self._substeps, dt_v, tow_force_world=self._tow_force,
+                                 tow_force_target=self._riser_force, relax=self._relax,
+                                 current_world=current)
             self.towed.step(self._tow_position(), self.vehicle.tow_point_velocity_world())
             self._riser_force = self.riser.vehicle_force()
         self.riser.check_finite()

@@ -181,14 +181,15 @@ class TrackedVehicle:
         """Advance by ``dt`` seconds under a world-frame tow force (N, acting at the tow
         point; None = 0) and a world-frame water current (m/s; its vertical component is
         ignored; None = still water)."""
-        if not (isinstance(dt, (int, float)) and 0.0 < dt <= self.max_stable_dt):
-            raise ParameterError(
-                f"parameter 'dt' must be in (0, {self.max_stable_dt:.4g}] s "
-                f"(stability limit of the soil shear stiffness), got {dt!r}")
+        self._check_dt(dt)
         tfx, tfy, tfz = _vector3("tow_force_world", tow_force_world)
         cur_x, cur_y, _ = _vector3("current_world", current_world)
         if self.compiled:
-            self._step_compiled(dt, tfx, tfy, tfz, cur_x, cur_y)
+            s = self._scalars
+            status = vk.step_kernel(float(dt), *self._command, tfx, tfy, tfz, cur_x, cur_y, s,
+                                    self._constants, self._elements, self._sink_map,
+                                    self._unloading, *self._drag)
+            self._after_compiled(status, tfz)
             return
         st = self.state
         p = self.params
@@ -394,14 +395,43 @@ class TrackedVehicle:
         self._drag = (np.array(table.speeds), np.array(table.turn_rates),
                       np.array([table.c_x, table.c_y, table.c_n]))
 
-    def _step_compiled(self, dt: float, tfx: float, tfy: float, tfz: float, cur_x: float,
-                       cur_y: float) -> None:
-        """``step`` by ``vehicle_kernel.step_kernel``, then the state published; a failed
-        step raises the numpy path's PhysicsDivergenceError."""
+    def advance(self, steps: int, dt: float, *, tow_force_world: np.ndarray,
+                tow_force_target: ArrayLike, relax: float,
+                current_world: ArrayLike | None = None) -> None:
+        """``steps`` steps of ``dt`` under a tow force that lags behind a held target: before
+        each step ``tow_force_world`` (updated in place) moves by ``relax`` of its gap to
+        ``tow_force_target``, a first-order filter of the force the vehicle feels. The same
+        as that loop of ``step``; compiled, one call for all of them."""
+        if not self.compiled:
+            for _ in range(steps):
+                tow_force_world += relax * (np.asarray(tow_force_target) - tow_force_world)
+                self.step(dt, tow_force_world=tow_force_world, current_world=current_world)
+            return
+        self._check_dt(dt)
+        target = np.array(_vector3("tow_force_target", tow_force_target))
+        _vector3("tow_force_world", tow_force_world)
+        if not (isinstance(tow_force_world, np.ndarray) and tow_force_world.dtype == np.float64
+                and tow_force_world.shape == (3,)):
+            raise ParameterError("input 'tow_force_world' must be a float64 array of 3, "
+                                 "updated in place")
+        cur_x, cur_y, _ = _vector3("current_world", current_world)
+        status = vk.advance_kernel(
+            steps, float(dt), *self._command, tow_force_world, target, float(relax), cur_x,
+            cur_y, self._scalars, self._constants, self._elements, self._sink_map,
+            self._unloading, *self._drag)
+        self._after_compiled(status, float(tow_force_world[2]))
+
+    def _check_dt(self, dt: float) -> None:
+        if not (isinstance(dt, (int, float)) and 0.0 < dt <= self.max_stable_dt):
+            raise ParameterError(
+                f"parameter 'dt' must be in (0, {self.max_stable_dt:.4g}] s "
+                f"(stability limit of the soil shear stiffness), got {dt!r}")
+
+    def _after_compiled(self, status: int, tfz: float) -> None:
+        """The state of ``vehicle_kernel``'s scalars published after a compiled step; a
+        failed step (``status``, under the vertical tow force ``tfz``) raises the numpy
+        path's PhysicsDivergenceError."""
         s = self._scalars
-        status = vk.step_kernel(float(dt), *self._command, tfx, tfy, tfz, cur_x, cur_y, s,
-                                self._constants, self._elements, self._sink_map,
-                                self._unloading, *self._drag)
         st = self.state
         (st.x, st.y, st.z, st.roll, st.pitch, st.yaw, st.u, st.v, st.r, left, right,
          st.time) = s[:vk.TIME + 1].tolist()

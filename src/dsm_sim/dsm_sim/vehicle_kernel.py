@@ -442,3 +442,24 @@ def step_kernel(
             and max(abs(s[PITCH]), abs(s[ROLL])) <= k[MAX_TILT] and -s[Z] <= k[HEIGHT]):
         return DIVERGED
     return CONVERGED
+
+
+@njit(cache=True)
+def advance_kernel(
+    steps: int, dt: float, command_l: float, command_r: float, tow: np.ndarray,
+    tow_target: np.ndarray, relax: float, current_x: float, current_y: float, s: np.ndarray,
+    k: np.ndarray, e: np.ndarray, sink_map: np.ndarray, unloading: np.ndarray,
+    speeds: np.ndarray, turn_rates: np.ndarray, coefficients: np.ndarray,
+) -> int:
+    """``steps`` calls of ``step_kernel``, each under the world-frame tow force ``tow``
+    moved first by ``relax`` of its gap to ``tow_target`` (updated in place: the lag
+    ``TrackedVehicle.advance`` describes). Returns CONVERGED, or the first failure."""
+    for _ in range(steps):
+        for j in range(3):
+            tow[j] += relax * (tow_target[j] - tow[j])
+        status = step_kernel(dt, command_l, command_r, tow[0], tow[1], tow[2], current_x,
+                             current_y, s, k, e, sink_map, unloading, speeds, turn_rates,
+                             coefficients)
+        if status != CONVERGED:
+            return status
+    return CONVERGED

@@ -1,6 +1,7 @@
 """The compiled vehicle step against the numpy reference: the same drive, step by step,
 and the same errors."""
 
+import math
 import re
 
 import numpy as np
@@ -120,3 +121,49 @@ def test_compiled_step_fails_with_the_numpy_reference_error(cls, params, force, 
         assert re.match(detail, err.value.detail), err.value.detail
         failures.append((vehicle.state.time, err.value.detail.split(", roll")[0]))
     assert failures[0] == failures[1]
+
+
+def lagged_steps(vehicle: TrackedVehicle, steps: int, target: np.ndarray, relax: float,
+                 tow: np.ndarray) -> None:
+    """What ``TrackedVehicle.advance`` stands for: the lag, then a step, ``steps`` times."""
+    for _ in range(steps):
+        tow += relax * (target - tow)
+        vehicle.step(0.01, tow_force_world=tow, current_world=[0.1, 0.05, 0.0])
+
+
+@pytest.mark.parametrize("compiled", [False, True])
+def test_advance_is_its_loop_of_steps(compiled):
+    looped, advanced = (TrackedVehicle(VehicleParams(), SedimentParams(), compiled=compiled)
+                        for _ in range(2))
+    tow_looped, tow_advanced = np.array([-3000.0, 500.0, 8000.0]), np.array(
+        [-3000.0, 500.0, 8000.0])
+    for k in range(30):
+        target = np.array([-6000.0 + 100.0 * k, 2000.0 * math.sin(k), 9000.0])
+        for vehicle in (looped, advanced):
+            vehicle.set_track_command(0.45, 0.55 + 0.01 * k)
+        lagged_steps(looped, 10, target, 0.1, tow_looped)
+        advanced.advance(10, 0.01, tow_force_world=tow_advanced, tow_force_target=target,
+                         relax=0.1, current_world=[0.1, 0.05, 0.0])
+        assert tow_advanced.tolist() == tow_looped.tolist()
+        assert advanced.pose == looped.pose and advanced.state.time == looped.state.time
+        assert advanced.state.track_speed == looped.state.track_speed
+        np.testing.assert_array_equal(advanced.state.z_max, looped.state.z_max)
+    assert advanced.state.time == pytest.approx(3.0)
+
+
+@pytest.mark.parametrize("compiled", [False, True])
+def test_advance_fails_at_the_step_its_loop_fails(compiled):
+    details = []
+    for run in ("loop", "advance"):
+        vehicle = TrackedVehicle(VehicleParams(), SedimentParams(), compiled=compiled)
+        vehicle.set_track_command(0.3, 0.5)
+        tow, target = np.zeros(3), np.array([0.0, 0.0, 2.0e5])  # lifts it in the lag
+        with pytest.raises(PhysicsDivergenceError) as err:
+            if run == "loop":
+                lagged_steps(vehicle, 50, target, 0.05, tow)
+            else:
+                vehicle.advance(50, 0.01, tow_force_world=tow, tow_force_target=target,
+                                relax=0.05, current_world=[0.1, 0.05, 0.0])
+        details.append((err.value.detail, tow.tolist()))
+    assert details[0] == details[1]  # the same error, the same force at the failed step
+    assert 0.0 < details[0][1][2] < 0.5 * target[2]  # some steps into the lag
