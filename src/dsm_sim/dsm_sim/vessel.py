@@ -54,45 +54,50 @@ class Vessel:
         if not isinstance(params, VesselParams):
             raise ParameterError(f"'params' must be VesselParams, got {type(params).__name__}")
         self.params = params
-        self._xy = np.array([finite("vessel x", x), finite("vessel y", y)])
-        self._v = np.zeros(2)
-        self._acc = np.zeros(2)
+        self._x, self._y = finite("vessel x", x), finite("vessel y", y)
+        self._vx = self._vy = 0.0
+        self._ax = self._ay = 0.0
         self.heading = finite("vessel heading", heading)
-        self._setpoint = self._xy.copy()
+        self._setpoint = (self._x, self._y)
         self._heading_setpoint = self.heading
 
     def set_setpoint(self, x: float, y: float, heading: float | None = None) -> None:
-        self._setpoint = np.array([finite("setpoint x", x), finite("setpoint y", y)])
+        self._setpoint = (finite("setpoint x", x), finite("setpoint y", y))
         if heading is not None:
             self._heading_setpoint = finite("setpoint heading", heading)
 
     def step(self, dt: float) -> None:
+        """Second-order approach of the set point, acceleration and speed limited (scalar
+        arithmetic on the two axes; the norms by numpy's hypot)."""
         p = self.params
         positive("dt", dt)
         wn = p.natural_frequency
-        acc = wn * wn * (self._setpoint - self._xy) - 2.0 * wn * self._v
-        a_norm = float(np.hypot(*acc))
+        ax = wn * wn * (self._setpoint[0] - self._x) - 2.0 * wn * self._vx
+        ay = wn * wn * (self._setpoint[1] - self._y) - 2.0 * wn * self._vy
+        a_norm = float(np.hypot(ax, ay))
         if a_norm > p.max_acceleration:
-            acc *= p.max_acceleration / a_norm
-        v_new = self._v + acc * dt
-        v_norm = float(np.hypot(*v_new))
+            scale = p.max_acceleration / a_norm
+            ax, ay = ax * scale, ay * scale
+        vx, vy = self._vx + ax * dt, self._vy + ay * dt
+        v_norm = float(np.hypot(vx, vy))
         if v_norm > p.max_speed:
-            v_new *= p.max_speed / v_norm
-        self._acc = (v_new - self._v) / dt
-        self._v = v_new
-        self._xy = self._xy + v_new * dt
+            scale = p.max_speed / v_norm
+            vx, vy = vx * scale, vy * scale
+        self._ax, self._ay = (vx - self._vx) / dt, (vy - self._vy) / dt
+        self._vx, self._vy = vx, vy
+        self._x, self._y = self._x + vx * dt, self._y + vy * dt
         error = math.remainder(self._heading_setpoint - self.heading, 2.0 * math.pi)
         rate = max(-p.max_yaw_rate, min(p.max_yaw_rate, wn * error))
         self.heading = math.remainder(self.heading + rate * dt, 2.0 * math.pi)
 
     def position(self) -> np.ndarray:
         """Hang-off point (x, y, hangoff_z), m."""
-        return np.array([self._xy[0], self._xy[1], self.params.hangoff_z])
+        return np.array([self._x, self._y, self.params.hangoff_z])
 
     def velocity(self) -> np.ndarray:
         """Hang-off velocity (vx, vy, 0), m/s."""
-        return np.array([self._v[0], self._v[1], 0.0])
+        return np.array([self._vx, self._vy, 0.0])
 
     def acceleration(self) -> np.ndarray:
         """Acceleration over the last step (ax, ay, 0), m/s^2."""
-        return np.array([self._acc[0], self._acc[1], 0.0])
+        return np.array([self._ax, self._ay, 0.0])

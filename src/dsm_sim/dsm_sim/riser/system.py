@@ -58,7 +58,7 @@ class RiserOutputs:
 
 def _vector(name: str, value: object) -> np.ndarray:
     arr = np.asarray(value, dtype=float)
-    if arr.shape != (3,) or not np.all(np.isfinite(arr)):
+    if arr.shape != (3,) or not all(math.isfinite(v) for v in arr.tolist()):
         raise ParameterError(f"'{name}' must be a finite 3-vector, got {value!r}")
     return arr
 
