@@ -7,7 +7,7 @@ import pytest
 
 from dsm_sim.errors import PhysicsDivergenceError
 from dsm_sim.riser import RiserParams, RiserSystem
-from dsm_sim.riser.chain import EndMotion
+from dsm_sim.riser.chain import BlockMatrix, EndMotion
 from dsm_sim.riser.rotation import exp_so3
 from dsm_sim.riser.step_kernel import advance_kernel, block_matvec_kernel
 
@@ -86,6 +86,96 @@ def test_chain_forces_kernel_matches_numpy(moving_state, ocean, lowered, ends):
                  "connector_local_moment"):
         a, b = getattr(ref, name), getattr(new, name)
         assert np.allclose(a, b, rtol=1e-12, atol=1e-9 * np.abs(a).max()), name
+
+
+def assert_blocks_close(ref, new, rtol):
+    """Each 6 x 6 block of two BlockMatrix within rtol of the reference block's largest entry."""
+    for name in ("diag", "upper", "lower"):
+        a, b = getattr(ref, name), getattr(new, name)
+        assert a.shape == b.shape, name
+        scale = np.abs(a).max(axis=(1, 2), keepdims=True)
+        assert np.all(np.abs(a - b) <= rtol * scale), name
+
+
+@pytest.mark.parametrize(("ocean", "lowered", "ends"), [
+    ({}, 0.0, True), ({"wave_height": 3.0, "wave_period": 9.0}, 0.0, True), ({}, 5.0, True),
+    ({}, 0.0, False), ({"current_direction_deg": 30.0}, 0.0, True)])
+def test_iteration_matrix_kernel_matches_numpy(moving_state, ocean, lowered, ends):
+    """The compiled assembly M - a D - b K and K against ``mass_matrix`` and ``jacobians``
+    on the same connector blocks, for the integrator's a, b at h = 0.1 s and for M - D and
+    M alone; the torques from the loads with waves (``jacobians`` takes them without)."""
+    system, s = moving_state
+    if ocean:
+        system = RiserSystem(RiserParams.from_dict({"ocean": ocean}))
+    s = s.copy()
+    s.position[:, 2] -= lowered
+    model = system.model
+    assert (model.seabed.penetration(s.position[:, 2]).max() > 0.0) == (lowered > 0.0)
+    top, bottom = EndMotion(VESSEL, np.array([0.1, 0.2, 0.0])), EndMotion(TOW)
+    if not ends:
+        top = bottom = None
+    model.compiled = False
+    blocks = model.connector_jacobians(s)
+    mass = model.mass_matrix(s)
+    stiff, damp = model.jacobians(s, top, bottom, blocks)
+    model.compiled = True
+    generalized = model.forces(s, 3.0, top, bottom).generalized
+    for a, b in ((0.06, 0.06**2), (1.0, 0.0), (0.0, 0.0)):
+        ref = BlockMatrix(mass - a * damp.diag - b * stiff.diag,
+                          -a * damp.upper - b * stiff.upper, -a * damp.lower - b * stiff.lower)
+        matrix, new_stiff = model.compiled_iteration_matrix(s, top, bottom, blocks, generalized,
+                                                            a, b)
+        assert_blocks_close(ref, matrix, 1e-12)
+        assert_blocks_close(stiff, new_stiff, 1e-12)
+
+
+def refreshed(integrators, state, ends, monkeypatch, turned=None):
+    """The matrices the integrators' ``_refresh`` at the state hands their solvers (which
+    do not factor them), the loads computed first as ``step`` does."""
+    matrices = []
+    for integrator in integrators:
+        monkeypatch.setattr(integrator.solver, "factor", matrices.append)
+        integrator.reset()
+        integrator.forces(state, 0.0, *ends)
+        integrator._refresh(state, 0.1, *ends, turned=turned)
+    return matrices
+
+
+def test_compiled_refresh_matches_numpy(moving_state, monkeypatch):
+    """A full refresh of the iteration matrix, then a partial one (the bodies at both ends
+    and two in the middle turned), compiled and by the numpy reference of the same
+    integrator, both with the connector blocks of the compiled kernel (its own test compares
+    them): the matrices factored, the stiffness the step uses, the connector blocks."""
+    monkeypatch.setenv("DSM_SIM_KERNELS", "numba")
+    _, s = moving_state
+    integrator = RiserSystem(RiserParams()).integrator
+    reference = copy.deepcopy(integrator)
+    reference.model.compiled = False
+    monkeypatch.setattr(reference.model, "connector_jacobians",
+                        integrator.model.connector_jacobians)
+    ends = EndMotion(VESSEL, np.array([0.1, 0.2, 0.0])), EndMotion(TOW)
+    ref, new = refreshed((reference, integrator), s, ends, monkeypatch)
+    assert_blocks_close(ref, new, 1e-12)
+    assert_blocks_close(reference._stiffness, integrator._stiffness, 1e-12)
+    full = [a.copy() for a in integrator._blocks]
+
+    n = integrator.model.n_bodies
+    turned = np.zeros(n, dtype=bool)
+    turned[[0, 100, 101, n - 1]] = True
+    moved = s.copy()
+    moved.rotation[turned] = np.matmul(s.rotation[turned], exp_so3(np.full((4, 3), 0.01)))
+    ref, new = refreshed((reference, integrator), moved, ends, monkeypatch, turned)
+    assert_blocks_close(ref, new, 1e-12)
+    assert_blocks_close(reference._stiffness, integrator._stiffness, 1e-12)
+    assert integrator.partial_refreshes == reference.partial_refreshes == 1
+    at_turned = np.zeros(n - 1, dtype=bool)  # the connectors of the turned bodies
+    at_turned[[0, 99, 100, 101, n - 2]] = True
+    for old, fresh, blocks, ref_blocks in zip(full, integrator.model.connector_jacobians(moved),
+                                              integrator._blocks, reference._blocks,
+                                              strict=True):
+        assert np.array_equal(blocks, ref_blocks)
+        assert np.array_equal(blocks[at_turned], fresh[at_turned])
+        assert np.array_equal(blocks[~at_turned], old[~at_turned])
 
 
 def test_step_kernels_match_numpy(moving_state):
@@ -194,7 +284,6 @@ def test_the_environment_selects_the_numpy_reference(monkeypatch):
 def test_block_thomas_solver_matches_lapack_on_the_iteration_matrix(moving_state):
     """The integrator's matrix M - h theta D - (h theta)^2 K of the moving state, h = 0.05 s:
     the compiled block elimination solves it as the banded LAPACK solver does."""
-    from dsm_sim.riser.chain import BlockMatrix
     from dsm_sim.riser.integrator import BandedBlockSolver, BlockThomasSolver
 
     system, s = moving_state

@@ -22,6 +22,7 @@ from dsm_sim import kernels
 from dsm_sim.riser.chain_kernel import BALL, CLAMP, NO_JOINT, chain_forces_kernel
 from dsm_sim.riser.connector import ConnectorTable, ConnectorWrench, connector_wrench
 from dsm_sim.riser.connector_kernel import connector_jacobian_kernel
+from dsm_sim.riser.jacobian_kernel import iteration_matrix_kernel
 from dsm_sim.riser.loads import CurrentProfile, SeabedContact, SeaState, morison_drag
 from dsm_sim.riser.rotation import cross, exp_so3, log_so3, matvec, skew, tmatvec
 from dsm_sim.riser.step_kernel import joint_gaps_kernel
@@ -192,6 +193,7 @@ class ChainModel:
             for axis in range(3) for sign in (1.0, -1.0)
         }
         self.end_tables = _end_tables(top, bottom)  # as the kernels take the end joints
+        self._end_clamp = _clamp_matrices(*self.end_tables[3:])
         self._current = _current_tables(sea.current)
         self._no_acceleration = np.zeros((bodies.count, 3))
         self._seabed_tables = (np.zeros(bodies.count),) * 3
@@ -381,6 +383,37 @@ class ChainModel:
                 kd[k] += _to_body(ks, state.rotation[k], state.rotation[k])
                 dd[k] += _to_body(ds, state.rotation[k], state.rotation[k])
         return BlockMatrix(kd, ku, kl), BlockMatrix(dd, du, dl)
+
+    def compiled_iteration_matrix(
+        self,
+        state: ChainState,
+        top_motion: EndMotion | None,
+        bottom_motion: EndMotion | None,
+        connector_blocks: tuple[np.ndarray, np.ndarray],
+        generalized: np.ndarray,
+        a: float,
+        b: float,
+    ) -> tuple[BlockMatrix, BlockMatrix]:
+        """The iteration matrix M - a D - b K of ``mass_matrix`` and ``jacobians`` and the
+        stiffness K, by ``jacobian_kernel.iteration_matrix_kernel``: ``connector_blocks`` as
+        from ``connector_jacobians``, ``generalized`` the loads at the state (``forces``;
+        ``jacobians`` takes their torques, which the waves do not change)."""
+        n = self.n_bodies
+        r, rot, v, big_w = (np.ascontiguousarray(x) for x in (
+            state.position, state.rotation, state.velocity, state.angular_velocity))
+        end_kind, end_motion = self.end_motions(top_motion, bottom_motion)
+        _, anchor, spring, _, _ = self.end_tables
+        bodies, sb = self.bodies, self.seabed
+        stiff_diag, stiff_off = np.zeros((n, 6, 6)), np.empty((2, n - 1, 6, 6))
+        mat_diag, mat_off = np.zeros((n, 6, 6)), np.empty((2, n - 1, 6, 6))
+        iteration_matrix_kernel(
+            *connector_blocks, r, rot, v, big_w, generalized, *self._current, bodies.mass,
+            bodies.added_mass, self._inertia_total, bodies.drag_normal, bodies.drag_axial,
+            bodies.axial_load, sb is not None, sb.level if sb is not None else 0.0,
+            *(self._seabed_tables if sb is None else (sb.stiffness, sb.damping, sb.clearance)),
+            end_kind, anchor, spring, self._end_clamp, end_motion, a, b, stiff_diag, stiff_off,
+            mat_diag, mat_off)
+        return BlockMatrix(mat_diag, *mat_off), BlockMatrix(stiff_diag, *stiff_off)
 
     def _drag_damping(self, state: ChainState) -> np.ndarray:
         """d(drag)/dv (n, 3, 3) of c_n |u_n| u_n + c_t |u_t| u_t with u = v_water - v."""
@@ -577,6 +610,13 @@ def _current_tables(current: CurrentProfile) -> tuple[np.ndarray, np.ndarray]:
     a = math.radians(current.direction_deg)
     return (np.array([current.base, current.amplitude, current.exponent, current.depth]),
             np.array([math.cos(a), math.sin(a), 0.0]))
+
+
+def _clamp_matrices(rotational: np.ndarray, reference: np.ndarray) -> np.ndarray:
+    """The end joints' rotational springs and dampers as ``iteration_matrix_kernel`` takes
+    them, (2, 2, 3, 3): reference diag(k) reference^T of the springs and of the dampers (zero
+    for a ball joint), their world-frame stiffness and damping in ``_end_jacobian``."""
+    return np.einsum("jab,jsb,jcb->jsac", reference, rotational, reference)
 
 
 def _end_tables(top: EndJoint | None, bottom: EndJoint | None) -> tuple[np.ndarray, ...]:

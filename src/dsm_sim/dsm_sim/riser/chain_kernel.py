@@ -31,7 +31,7 @@ from dsm_sim.riser.connector_kernel import (
 NO_JOINT, BALL, CLAMP = 0, 1, 2
 
 
-@njit(cache=True)
+@njit(cache=True, no_cpython_wrapper=True)
 def current_velocity(z: float, current: np.ndarray, direction: np.ndarray) -> Vec:
     """v_c(z) = base + amplitude clip((depth + z) / depth, 0, 1)^exponent along the horizontal
     unit vector ``direction``; ``current`` = (base, amplitude, exponent, depth)."""

@@ -13,13 +13,14 @@ banded with 11 sub- and super-diagonals; its LU factors (LAPACK dgbtrf) are kept
 for ``jacobian_interval`` steps, so a step costs one load evaluation and one banded
 back-substitution (dgbtrs), O(n) (with the compiled kernels: the block Thomas algorithm,
 ``BlockThomasSolver``, and the whole step in two kernels: ``step_kernel.theta_step_kernel``
-and the new state's loads). The matrix is rebuilt after ``jacobian_interval`` steps,
-when the step size changes, or when a connector tension has changed by a quarter (the
-geometric stiffness follows it). As soon as a body axis has turned by more than
-``jacobian_rotation`` since its connectors' blocks were computed, the blocks at every body
-turned by more than half that are recomputed, and the matrix refactored: a stale block
-points a stiff spring the old way, and the part of it the matrix no longer holds is
-integrated explicitly (riser.md).
+and the new state's loads; a rebuild of the matrix in three: the connectors' blocks, the
+assembly ``jacobian_kernel.iteration_matrix_kernel`` and the block factorisation). The
+matrix is rebuilt after ``jacobian_interval`` steps, when the step size changes, or when a
+connector tension has changed by a quarter (the geometric stiffness follows it). As soon
+as a body axis has turned by more than ``jacobian_rotation`` since its connectors' blocks
+were computed, the blocks at every body turned by more than half that are recomputed, and
+the matrix refactored: a stale block points a stiff spring the old way, and the part of it
+the matrix no longer holds is integrated explicitly (riser.md).
 theta = 1/2 is the trapezoidal rule (second order, non-dissipative; use it with a fresh
 matrix every step); theta > 1/2 damps the unresolved stiff modes (amplification
 (1 - theta) / theta as omega h -> infinity) at a low-frequency damping ratio of about
@@ -165,32 +166,38 @@ class ThetaIntegrator:
     def _refresh(self, state: ChainState, h: float, top: EndMotion | None,
                  bottom: EndMotion | None, turned: np.ndarray | None = None) -> None:
         """Rebuild the iteration matrix: every connector block, or (``turned``: a mask of
-        bodies) only the blocks of the connectors at the turned bodies."""
+        bodies) only the blocks of the connectors at the turned bodies; compiled, the
+        connectors' blocks, ``ChainModel.compiled_iteration_matrix`` and the factorisation
+        are three kernel calls."""
+        forces = self.forces(state, 0.0, top, bottom)
         if turned is None or self._blocks is None:
             self._blocks = self.model.connector_jacobians(state)
             self._axes = state.rotation[:, :, 0].copy()
-            tension = self.forces(state, 0.0, top, bottom).tension
+            tension = forces.tension
             self._tension = tension.copy()
             self._tension_scale = np.abs(tension) + 0.01 * float(np.max(np.abs(tension))) + 1.0
             self._age = 0
         else:
-            bodies = np.nonzero(turned)[0]
-            subset = np.unique(np.clip(np.concatenate((bodies - 1, bodies)), 0,
-                                       self.model.n_bodies - 2))
+            subset = np.flatnonzero(turned[:-1] | turned[1:])  # connector k joins k and k + 1
             jk, jd = self.model.connector_jacobians(state, subset)
             self._blocks[0][subset] = jk
             self._blocks[1][subset] = jd
             self._axes[turned] = state.rotation[turned, :, 0]
             self.partial_refreshes += 1
         th = self.theta
-        mass = self.model.mass_matrix(state)
-        stiff, damp = self.model.jacobians(state, top, bottom, self._blocks)
         a, b = h * th, (h * th) ** 2
-        self.solver.factor(BlockMatrix(
-            mass - a * damp.diag - b * stiff.diag,
-            -a * damp.upper - b * stiff.upper,
-            -a * damp.lower - b * stiff.lower,
-        ))
+        if self.model.compiled:
+            matrix, stiff = self.model.compiled_iteration_matrix(
+                state, top, bottom, self._blocks, forces.generalized, a, b)
+        else:
+            mass = self.model.mass_matrix(state)
+            stiff, damp = self.model.jacobians(state, top, bottom, self._blocks)
+            matrix = BlockMatrix(
+                mass - a * damp.diag - b * stiff.diag,
+                -a * damp.upper - b * stiff.upper,
+                -a * damp.lower - b * stiff.lower,
+            )
+        self.solver.factor(matrix)
         self.factorizations += 1
         self._stiffness = stiff
         self._h = h

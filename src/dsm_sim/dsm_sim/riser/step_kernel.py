@@ -91,7 +91,7 @@ def advance_kernel(position: np.ndarray, rotation: np.ndarray, dq: np.ndarray,
                                          + rotation[k, a, 2] * e[2, b])
 
 
-@njit(cache=True)
+@njit(cache=True, no_cpython_wrapper=True)
 def _invert6(a: np.ndarray, out: np.ndarray) -> bool:
     """out = a^-1 for a 6 x 6 matrix (Gauss-Jordan, partial pivoting); False if singular."""
     m = a.copy()
@@ -202,7 +202,7 @@ def staleness_kernel(tension: np.ndarray, reference: np.ndarray, scale: np.ndarr
     return change, aligned
 
 
-@njit(cache=True)
+@njit(cache=True, no_cpython_wrapper=True)
 def end_forcing(rotation: np.ndarray, anchor: np.ndarray, spring: np.ndarray,
                 dp: Vec, dv: Vec) -> tuple[Vec, Vec]:
     """B Dg of an end joint (``ChainModel.end_forcing``): the change of its force
