@@ -2,10 +2,11 @@
 
 In a fresh process with an empty numba cache (``NUMBA_CACHE_DIR`` set to a new directory),
 then again with the cache that run filled: the wall time to import ``dsm_sim`` and run
-every kernel once (a vehicle step; the riser's loads, connector Jacobians and one
-integrator step), as wall time and as the child's CPU time (which the load of a shared
-machine does not inflate). The difference is the one-off compile time a first start
-pays; every later start loads the kernels from the cache.
+every kernel once (a vehicle step and a control period's steps in one call; the riser's
+loads, connector Jacobians, the matrix assembly, two integrator steps, the second past the
+refresh checks, and the connectors' gaps), as wall time and as the child's CPU time (which
+the load of a shared machine does not inflate). The difference is the one-off compile time
+a first start pays; every later start loads the kernels from the cache.
 
     .venv/bin/python bench/bench_compile.py [--repeats 2]
 """
@@ -34,11 +35,15 @@ from dsm_sim.vehicle_params import VehicleParams
 vehicle = TrackedVehicle(VehicleParams(), SedimentParams())
 vehicle.set_track_command(0.5, 0.4)
 vehicle.step(0.01, tow_force_world=np.array([-7500.0, 0.0, 20000.0]))
+vehicle.advance(10, 0.01, tow_force_world=np.array([-7500.0, 0.0, 20000.0]),
+                tow_force_target=np.array([-7000.0, 0.0, 20000.0]), relax=0.1)
 riser = RiserSystem(RiserParams())
 vessel, tow = np.zeros(3), np.array([100.0, 0.0, -998.5])
 state = riser.initial_shape(vessel, tow)
 ends = (EndMotion(vessel), EndMotion(tow))
-riser.integrator.step(state, 0.05, 0.0, ends, ends)
+state = riser.integrator.step(state, 0.05, 0.0, ends, ends)
+riser.integrator.step(state, 0.05, 0.05, ends, ends)
+riser.model.joint_gaps(state)
 """
 
 
