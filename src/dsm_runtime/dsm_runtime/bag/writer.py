@@ -26,9 +26,34 @@ from .errors import BagError
 from .metadata import BagSummary, TopicRecord, bag_information, dump_information, write_metadata
 from .qos import parse_qos_profiles
 
-COMPRESSION = {'zstd': CompressionType.ZSTD, 'lz4': CompressionType.LZ4,
+_COMPRESSION = {'zstd': CompressionType.ZSTD, 'lz4': CompressionType.LZ4,
                 'none': CompressionType.NONE}
 LIBRARY = 'dsm_runtime'
+
+
+def check_compression(compression: str) -> None:
+    if compression not in _COMPRESSION:
+        raise BagError(f"compression '{compression}' is not one of zstd, lz4, none")
+
+
+def check_same_type(path: Path, topic: str, known: str, type_name: str) -> None:
+    """BagError if a topic already in the bag at ``path`` with type ``known`` comes again
+    with another type."""
+    if known != type_name:
+        raise BagError(f"topic '{topic}' is already in bag '{path}' with type {known}, "
+                       f"not {type_name}")
+
+
+def type_definition(type_name: str, message_definition: str | None,
+                    type_hash: str | None) -> tuple[str, str]:
+    """The message definition and RIHS01 hash of a topic's type: those given, else those of
+    dsm_runtime.messages."""
+    if message_definition is None or type_hash is None:
+        from dsm_runtime import messages
+        message_definition = (messages.message_definition(type_name)
+                              if message_definition is None else message_definition)
+        type_hash = messages.type_hash(type_name) if type_hash is None else type_hash
+    return message_definition, type_hash
 
 
 def make_bag_directory(path: Path) -> None:
@@ -57,8 +82,7 @@ class BagWriter:
     def __init__(self, path: str | os.PathLike[str], *, compression: str = 'zstd',
                  custom_data: Mapping[str, object] | None = None,
                  chunk_size: int = 1024 * 1024, flush_interval: float | None = 1.0) -> None:
-        if compression not in COMPRESSION:
-            raise BagError(f"compression '{compression}' is not one of zstd, lz4, none")
+        check_compression(compression)
         self.path = Path(path)
         make_bag_directory(self.path)
         self.mcap_path = self.path / f'{self.path.name}_0.mcap'
@@ -67,7 +91,7 @@ class BagWriter:
         except OSError as err:
             raise BagError(f"cannot create bag '{self.path}': {err.strerror}") from None
         self._mcap = McapWriter(self._stream, chunk_size=chunk_size,
-                                compression=COMPRESSION[compression])
+                                compression=_COMPRESSION[compression])
         self._mcap.start(profile='ros2', library=LIBRARY)
         self._custom_data = {k: custom_value(k, v) for k, v in (custom_data or {}).items()}
         self._topics: dict[str, tuple[int, TopicRecord]] = {}
@@ -93,15 +117,10 @@ class BagWriter:
             self._check_open()
             if topic in self._topics:
                 handle, record = self._topics[topic]
-                if record.type != type_name:
-                    raise BagError(f"topic '{topic}' is already in bag '{self.path}' with type "
-                                   f"{record.type}, not {type_name}")
+                check_same_type(self.path, topic, record.type, type_name)
                 return handle
-            if message_definition is None or type_hash is None:
-                from dsm_runtime import messages
-                message_definition = (messages.message_definition(type_name)
-                                      if message_definition is None else message_definition)
-                type_hash = messages.type_hash(type_name) if type_hash is None else type_hash
+            message_definition, type_hash = type_definition(type_name, message_definition,
+                                                            type_hash)
             qos_text = qos_profiles_yaml or ''
             profiles = parse_qos_profiles(qos_text, source=f"topic '{topic}'")
             schema_id = self._schemas.get(type_name)

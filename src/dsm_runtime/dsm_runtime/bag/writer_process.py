@@ -30,7 +30,14 @@ from types import TracebackType
 
 from .errors import BagError
 from .qos import parse_qos_profiles
-from .writer import COMPRESSION, BagWriter, custom_value, make_bag_directory
+from .writer import (
+    BagWriter,
+    check_compression,
+    check_same_type,
+    custom_value,
+    make_bag_directory,
+    type_definition,
+)
 
 
 class BagWriterProcess:
@@ -41,8 +48,7 @@ class BagWriterProcess:
                  chunk_size: int = 1024 * 1024, flush_interval: float | None = 1.0,
                  batch_size: int = 512, batch_interval: float = 0.05) -> None:
         self.path = Path(path)
-        if compression not in COMPRESSION:
-            raise BagError(f"compression '{compression}' is not one of zstd, lz4, none")
+        check_compression(compression)
         make_bag_directory(self.path)
         options = {'compression': compression, 'chunk_size': chunk_size,
                    'flush_interval': flush_interval,
@@ -101,16 +107,11 @@ class BagWriterProcess:
         self._check_open()
         known = self._topics.get(topic)
         if known is not None:
-            if known[1] != type_name:
-                raise BagError(f"topic '{topic}' is already in bag '{self.path}' with type "
-                               f"{known[1]}, not {type_name}")
+            check_same_type(self.path, topic, known[1], type_name)
             return known[0]
         parse_qos_profiles(qos_profiles_yaml or '', source=f"topic '{topic}'")
-        if message_definition is None or type_hash is None:
-            from dsm_runtime import messages
-            message_definition = (messages.message_definition(type_name)
-                                  if message_definition is None else message_definition)
-            type_hash = messages.type_hash(type_name) if type_hash is None else type_hash
+        message_definition, type_hash = type_definition(type_name, message_definition,
+                                                        type_hash)
         handle = len(self._topics) + 1
         self._topics[topic] = (handle, type_name)
         self._send_batch()
