@@ -186,3 +186,9 @@ class ROSClock(Clock):
             return True
         return threshold.min_backward is not None and \
             delta_ns <= threshold.min_backward.nanoseconds
+
+
+def follows_ros_time(clock: Clock) -> bool:
+    """Does the clock advance only with /clock messages (a ROS clock with ROS time active)?
+    (Not rclpy's: what this runtime's timers and executor ask of a clock.)"""
+    return isinstance(clock, ROSClock) and clock.ros_time_is_active

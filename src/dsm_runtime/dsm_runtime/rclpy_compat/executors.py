@@ -16,7 +16,7 @@ import inspect
 import time as _time
 from collections.abc import Callable, Coroutine
 
-from .clock import ROSClock
+from .clock import follows_ros_time
 from .context import Context, get_default_context
 from .task import Future, Task
 
@@ -153,23 +153,26 @@ class Executor:
 
     def _due_timer(self) -> tuple[object | None, float | None]:
         """A timer to run now, or None and the wall seconds until the next one may be due."""
-        deadlines = self._deadlines
-        if deadlines is None:
-            return self._scan_timers()
-        wait: float | None = None
-        for clock, due_ns, seen_ns in deadlines:
-            now = clock._now_ns()
-            if now >= due_ns or now < seen_ns:
-                return self._scan_timers()
-            if not _follows_ros_time(clock):
-                seconds = (due_ns - now) / 1e9
-                wait = seconds if wait is None else min(wait, seconds)
-        return None, wait
+        while True:
+            if self._deadlines is None:
+                timer = self._scan_timers()
+                if timer is not None:
+                    return timer, 0.0
+            wait: float | None = None
+            for clock, due, seen in self._deadlines:
+                now = clock._now_ns()
+                if not seen <= now < due:  # a timer may be due, or the clock went back
+                    self._deadlines = None
+                    break
+                if not follows_ros_time(clock):
+                    seconds = (due - now) / 1e9
+                    wait = seconds if wait is None else min(wait, seconds)
+            else:
+                return None, wait
 
-    def _scan_timers(self) -> tuple[object | None, float | None]:
-        """``_due_timer`` by every timer; keeps the deadlines of its clocks for the next calls."""
-        wait: float | None = None
-        earliest: dict[object, list[int]] = {}
+    def _scan_timers(self) -> object | None:
+        """A timer due now, else None and the deadlines of the timers' clocks kept."""
+        earliest: dict[object, tuple[int, int]] = {}
         for node in self._nodes:
             for timer in node.timers:
                 remaining = timer.ready_in_ns()
@@ -177,19 +180,12 @@ class Executor:
                     continue
                 if remaining <= 0:
                     self._deadlines = None  # it runs now: its next call moves
-                    return timer, 0.0
-                clock = timer.clock
-                now = clock._now_ns()
-                entry = earliest.get(clock)
-                if entry is None:
-                    earliest[clock] = [now + remaining, now]
-                else:
-                    entry[0] = min(entry[0], now + remaining)
-                if not timer.follows_ros_time():
-                    seconds = remaining / 1e9
-                    wait = seconds if wait is None else min(wait, seconds)
+                    return timer
+                now = timer.clock._now_ns()
+                due, _ = earliest.get(timer.clock, (now + remaining, now))
+                earliest[timer.clock] = (min(due, now + remaining), now)
         self._deadlines = [(clock, due, seen) for clock, (due, seen) in earliest.items()]
-        return None, wait
+        return None
 
     def _take_task(self) -> Task | None:
         self._tasks = [task for task in self._tasks if not task.done()]
@@ -228,11 +224,6 @@ class Executor:
                     return None
                 if not context.ok():
                     raise ExternalShutdownException()
-
-
-def _follows_ros_time(clock: object) -> bool:
-    """Does the clock advance only with /clock messages (as ``Timer.follows_ros_time``)?"""
-    return isinstance(clock, ROSClock) and clock.ros_time_is_active
 
 
 def _skip() -> None:

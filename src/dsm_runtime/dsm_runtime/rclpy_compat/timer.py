@@ -5,7 +5,7 @@ from __future__ import annotations
 import threading
 from collections.abc import Callable
 
-from .clock import Clock, ROSClock
+from .clock import Clock, follows_ros_time
 from .duration import Duration
 
 
@@ -44,7 +44,7 @@ class Timer:
 
     def follows_ros_time(self) -> bool:
         """Does the clock advance only with /clock messages?"""
-        return isinstance(self._clock, ROSClock) and self._clock.ros_time_is_active
+        return follows_ros_time(self._clock)
 
     def ready_in_ns(self) -> int | None:
         """Nanoseconds of the timer's clock until due (<= 0: due now), None if canceled."""
