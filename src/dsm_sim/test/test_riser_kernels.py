@@ -44,6 +44,27 @@ def drifting_ends(t: float, vehicle: bool = True) -> tuple[EndMotion, EndMotion 
             EndMotion(TOW + DRIFT * t, DRIFT) if vehicle else None)
 
 
+# (ocean, metres the state is lowered, end joints): no waves, waves, the hose end pressed
+# into the seabed, no ends, a current towards 30 degrees
+LOAD_CASES = [({}, 0.0, True), ({"wave_height": 3.0, "wave_period": 9.0}, 0.0, True),
+              ({}, 5.0, True), ({}, 0.0, False), ({"current_direction_deg": 30.0}, 0.0, True)]
+
+
+def load_case(moving_state, ocean, lowered, ends):
+    """The model of the ocean, the moving state lowered by ``lowered`` m and the end
+    motions (None without ``ends``) of one of LOAD_CASES."""
+    system, s = moving_state
+    if ocean:
+        system = RiserSystem(RiserParams.from_dict({"ocean": ocean}))
+    s = s.copy()
+    s.position[:, 2] -= lowered
+    model = system.model
+    assert (model.seabed.penetration(s.position[:, 2]).max() > 0.0) == (lowered > 0.0)
+    if not ends:
+        return model, s, None, None
+    return model, s, EndMotion(VESSEL, np.array([0.1, 0.2, 0.0])), EndMotion(TOW)
+
+
 def test_connector_jacobian_kernel_matches_numpy(moving_state):
     system, s = moving_state
     model = system.model
@@ -58,22 +79,11 @@ def test_connector_jacobian_kernel_matches_numpy(moving_state):
         assert np.allclose(a, b, rtol=1e-6, atol=1e-7 * np.abs(a).max())
 
 
-@pytest.mark.parametrize(("ocean", "lowered", "ends"), [
-    ({}, 0.0, True), ({"wave_height": 3.0, "wave_period": 9.0}, 0.0, True), ({}, 5.0, True),
-    ({}, 0.0, False), ({"current_direction_deg": 30.0}, 0.0, True)])
+@pytest.mark.parametrize(("ocean", "lowered", "ends"), LOAD_CASES)
 def test_chain_forces_kernel_matches_numpy(moving_state, ocean, lowered, ends):
     """With and without waves, with the hose end pressed into the seabed, without ends, with
     a current towards 30 degrees."""
-    system, s = moving_state
-    if ocean:
-        system = RiserSystem(RiserParams.from_dict({"ocean": ocean}))
-    s = s.copy()
-    s.position[:, 2] -= lowered
-    model = system.model
-    assert (model.seabed.penetration(s.position[:, 2]).max() > 0.0) == (lowered > 0.0)
-    top, bottom = EndMotion(VESSEL, np.array([0.1, 0.2, 0.0])), EndMotion(TOW)
-    if not ends:
-        top = bottom = None
+    model, s, top, bottom = load_case(moving_state, ocean, lowered, ends)
     model.compiled = False
     ref = model.forces(s, 3.0, top, bottom)
     static_ref = model.forces(s, 3.0, top, bottom, waves=False)
@@ -97,23 +107,12 @@ def assert_blocks_close(ref, new, rtol):
         assert np.all(np.abs(a - b) <= rtol * scale), name
 
 
-@pytest.mark.parametrize(("ocean", "lowered", "ends"), [
-    ({}, 0.0, True), ({"wave_height": 3.0, "wave_period": 9.0}, 0.0, True), ({}, 5.0, True),
-    ({}, 0.0, False), ({"current_direction_deg": 30.0}, 0.0, True)])
+@pytest.mark.parametrize(("ocean", "lowered", "ends"), LOAD_CASES)
 def test_iteration_matrix_kernel_matches_numpy(moving_state, ocean, lowered, ends):
     """The compiled assembly M - a D - b K and K against ``mass_matrix`` and ``jacobians``
     on the same connector blocks, for the integrator's a, b at h = 0.1 s and for M - D and
     M alone; the torques from the loads with waves (``jacobians`` takes them without)."""
-    system, s = moving_state
-    if ocean:
-        system = RiserSystem(RiserParams.from_dict({"ocean": ocean}))
-    s = s.copy()
-    s.position[:, 2] -= lowered
-    model = system.model
-    assert (model.seabed.penetration(s.position[:, 2]).max() > 0.0) == (lowered > 0.0)
-    top, bottom = EndMotion(VESSEL, np.array([0.1, 0.2, 0.0])), EndMotion(TOW)
-    if not ends:
-        top = bottom = None
+    model, s, top, bottom = load_case(moving_state, ocean, lowered, ends)
     model.compiled = False
     blocks = model.connector_jacobians(s)
     mass = model.mass_matrix(s)
