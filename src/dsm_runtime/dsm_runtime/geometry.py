@@ -24,9 +24,15 @@ def set_quaternion_from_rpy(q: Any, roll: float, pitch: float, yaw: float) -> No
     q.z = cr * cp * sy - sr * sp * cy
 
 
+def floats(values: Any) -> list[float]:
+    """Python floats of a float array (one ``tolist``, far cheaper than a ``float`` of each
+    numpy scalar) or of a sequence of numbers."""
+    return values.tolist() if isinstance(values, np.ndarray) else [float(v) for v in values]
+
+
 def set_point(p: Any, xyz: Any) -> None:
     """Write three coordinates into a Point/Vector3-like object."""
-    p.x, p.y, p.z = float(xyz[0]), float(xyz[1]), float(xyz[2])
+    p.x, p.y, p.z = floats(xyz)
 
 
 def rotation_matrix(q: Any) -> np.ndarray:

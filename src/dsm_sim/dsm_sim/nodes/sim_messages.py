@@ -6,28 +6,42 @@ from typing import Any
 
 import numpy as np
 
-from dsm_runtime.geometry import set_point, set_quaternion_from_rpy
+from dsm_runtime.field_values import float64_sequence, points
+from dsm_runtime.geometry import floats, set_point, set_quaternion_from_rpy
 from dsm_runtime.ros import msgs
 from dsm_sim.system import RiserSnapshot, SystemSnapshot
 from dsm_sim.vessel_motion import rotation_rpy
 
+# looked up once: on rclpy every ``msgs`` lookup is an import_module call
+Clock = msgs.rosgraph_msgs.Clock
 Marker = msgs.visualization_msgs.Marker
+MarkerArray = msgs.visualization_msgs.MarkerArray
+Odometry = msgs.nav_msgs.Odometry
+PointStamped = msgs.geometry_msgs.PointStamped
+PoseStamped = msgs.geometry_msgs.PoseStamped
+RiserState = msgs.dsm_interfaces.RiserState
+SimEvent = msgs.dsm_interfaces.SimEvent
+TFMessage = msgs.tf2_msgs.TFMessage
+Time = msgs.builtin_interfaces.Time
+TrackSlip = msgs.dsm_interfaces.TrackSlip
+TransformStamped = msgs.geometry_msgs.TransformStamped
+WrenchStamped = msgs.geometry_msgs.WrenchStamped
 
 # (key, message type, topic) of what every simulator publishes about the riser and vessel
 RISER_OUTPUTS = (
-    ('riser', msgs.dsm_interfaces.RiserState, 'riser/state'),
-    ('wrench', msgs.geometry_msgs.WrenchStamped, 'riser/vehicle_wrench'),
-    ('buffer', msgs.geometry_msgs.PoseStamped, 'buffer/pose'),
-    ('vessel', msgs.nav_msgs.Odometry, 'vessel/odom'),
-    ('elevation', msgs.geometry_msgs.PointStamped, 'sea/elevation'),
-    ('tf', msgs.tf2_msgs.TFMessage, '/tf'),
-    ('markers', msgs.visualization_msgs.MarkerArray, 'riser/markers'),
-    ('events', msgs.dsm_interfaces.SimEvent, 'sim/events'),
+    ('riser', RiserState, 'riser/state'),
+    ('wrench', WrenchStamped, 'riser/vehicle_wrench'),
+    ('buffer', PoseStamped, 'buffer/pose'),
+    ('vessel', Odometry, 'vessel/odom'),
+    ('elevation', PointStamped, 'sea/elevation'),
+    ('tf', TFMessage, '/tf'),
+    ('markers', MarkerArray, 'riser/markers'),
+    ('events', SimEvent, 'sim/events'),
 )
 VEHICLE_OUTPUTS = (
-    ('clock', msgs.rosgraph_msgs.Clock, '/clock'),
-    ('odom', msgs.nav_msgs.Odometry, 'vehicle/odom'),
-    ('slip', msgs.dsm_interfaces.TrackSlip, 'vehicle/track_slip'),
+    ('clock', Clock, '/clock'),
+    ('odom', Odometry, 'vehicle/odom'),
+    ('slip', TrackSlip, 'vehicle/track_slip'),
 )
 
 MAP = 'map'
@@ -38,7 +52,7 @@ VESSEL = 'vessel'
 
 def stamp_of(ns: int) -> Any:
     """builtin_interfaces/Time of integer nanoseconds."""
-    t = msgs.builtin_interfaces.Time()
+    t = Time()
     t.sec, t.nanosec = divmod(ns, 1_000_000_000)
     return t
 
@@ -50,18 +64,18 @@ def _header(msg: Any, stamp: Any, frame: str) -> Any:
 
 
 def _set_quaternion_xyzw(q: Any, xyzw: np.ndarray) -> None:
-    q.x, q.y, q.z, q.w = (float(v) for v in xyzw)
+    q.x, q.y, q.z, q.w = floats(xyzw)
 
 
 def clock(stamp: Any) -> Any:
-    msg = msgs.rosgraph_msgs.Clock()
+    msg = Clock()
     msg.clock = stamp
     return msg
 
 
 def vehicle_odometry(s: SystemSnapshot, stamp: Any) -> Any:
     """Pose in map, twist in base_link."""
-    msg = _header(msgs.nav_msgs.Odometry(), stamp, MAP)
+    msg = _header(Odometry(), stamp, MAP)
     msg.child_frame_id = BASE_LINK
     set_point(msg.pose.pose.position, s.vehicle_position)
     set_quaternion_from_rpy(msg.pose.pose.orientation, *s.vehicle_rpy)
@@ -71,7 +85,7 @@ def vehicle_odometry(s: SystemSnapshot, stamp: Any) -> Any:
 
 
 def track_slip(s: SystemSnapshot, stamp: Any) -> Any:
-    msg = _header(msgs.dsm_interfaces.TrackSlip(), stamp, BASE_LINK)
+    msg = _header(TrackSlip(), stamp, BASE_LINK)
     left, right = s.vehicle.left, s.vehicle.right
     msg.left_slip, msg.right_slip = float(left.slip), float(right.slip)
     msg.left_track_speed, msg.right_track_speed = float(left.track_speed), float(right.track_speed)
@@ -84,14 +98,14 @@ def track_slip(s: SystemSnapshot, stamp: Any) -> Any:
 
 def riser_state(s: RiserSnapshot, stamp: Any) -> Any:
     r = s.riser
-    msg = _header(msgs.dsm_interfaces.RiserState(), stamp, MAP)
-    msg.arc_length = r.arc_length
-    msg.tension = r.tension  # effective tension
+    msg = _header(RiserState(), stamp, MAP)
+    msg.arc_length = float64_sequence(r.arc_length)
+    msg.tension = float64_sequence(r.tension)  # effective tension
     stresses = r.stresses
-    msg.bending_moment = stresses.bending_moment
-    msg.von_mises = stresses.von_mises
+    msg.bending_moment = float64_sequence(stresses.bending_moment)
+    msg.von_mises = float64_sequence(stresses.von_mises)
     msg.von_mises_allowable = float(stresses.von_mises_allowable)
-    msg.hose_bend_radius = stresses.hose_bend_radius
+    msg.hose_bend_radius = float64_sequence(stresses.hose_bend_radius)
     msg.hose_minimum_bend_radius = float(stresses.hose_minimum_bend_radius)
     msg.top_tension = float(r.top_tension)
     set_point(msg.top_force, r.top_force)
@@ -99,22 +113,19 @@ def riser_state(s: RiserSnapshot, stamp: Any) -> Any:
     set_point(msg.vehicle_force_body, s.vehicle_force_body)
     msg.rigid_angle, msg.top_angle = float(r.rigid_angle), float(r.top_angle)
     set_point(msg.buffer_position, r.buffer_position)
-    for position in r.module_positions:
-        point = msgs.geometry_msgs.Point()
-        set_point(point, position)
-        msg.module_positions.append(point)
+    msg.module_positions = points(r.module_positions)
     return msg
 
 
 def vehicle_wrench(s: RiserSnapshot, stamp: Any) -> Any:
     """The riser's force on the vehicle in base_link (x longitudinal, y lateral, z up)."""
-    msg = _header(msgs.geometry_msgs.WrenchStamped(), stamp, BASE_LINK)
+    msg = _header(WrenchStamped(), stamp, BASE_LINK)
     set_point(msg.wrench.force, s.vehicle_force_body)
     return msg
 
 
 def buffer_pose(s: RiserSnapshot, stamp: Any) -> Any:
-    msg = _header(msgs.geometry_msgs.PoseStamped(), stamp, MAP)
+    msg = _header(PoseStamped(), stamp, MAP)
     set_point(msg.pose.position, s.riser.buffer_position)
     _set_quaternion_xyzw(msg.pose.orientation, s.riser.buffer_orientation)
     return msg
@@ -123,24 +134,27 @@ def buffer_pose(s: RiserSnapshot, stamp: Any) -> Any:
 def vessel_odometry(s: RiserSnapshot, stamp: Any) -> Any:
     """The vessel frame (origin at the hang-off, the DP point; full roll, pitch, yaw) in map;
     its twist in the vessel frame."""
-    msg = _header(msgs.nav_msgs.Odometry(), stamp, MAP)
+    msg = _header(Odometry(), stamp, MAP)
     msg.child_frame_id = VESSEL
     set_point(msg.pose.pose.position, s.vessel_position)
-    set_quaternion_from_rpy(msg.pose.pose.orientation, *(float(a) for a in s.vessel_rpy))
-    set_point(msg.twist.twist.linear, rotation_rpy(*s.vessel_rpy).T @ s.vessel_velocity)
+    rpy = floats(s.vessel_rpy)
+    set_quaternion_from_rpy(msg.pose.pose.orientation, *rpy)
+    set_point(msg.twist.twist.linear, rotation_rpy(*rpy).T @ s.vessel_velocity)
     set_point(msg.twist.twist.angular, s.vessel_angular_velocity)
     return msg
 
 
 def sea_elevation(s: RiserSnapshot, stamp: Any) -> Any:
     """The sea surface's elevation z (m) at the vessel's reference point (x, y), in map."""
-    msg = _header(msgs.geometry_msgs.PointStamped(), stamp, MAP)
-    set_point(msg.point, (s.vessel_reference[0], s.vessel_reference[1], s.sea_elevation))
+    msg = _header(PointStamped(), stamp, MAP)
+    point = msg.point
+    point.x, point.y, _ = floats(s.vessel_reference)
+    point.z = float(s.sea_elevation)
     return msg
 
 
 def _transform(stamp: Any, child: str, position: np.ndarray, orientation: Any) -> Any:
-    tf = _header(msgs.geometry_msgs.TransformStamped(), stamp, MAP)
+    tf = _header(TransformStamped(), stamp, MAP)
     tf.child_frame_id = child
     set_point(tf.transform.translation, position)
     tf.transform.rotation = orientation
@@ -149,7 +163,7 @@ def _transform(stamp: Any, child: str, position: np.ndarray, orientation: Any) -
 
 def transforms_riser(s: RiserSnapshot, buffer: Any, vessel: Any) -> Any:
     """/tf: map -> buffer, map -> vessel."""
-    msg = msgs.tf2_msgs.TFMessage()
+    msg = TFMessage()
     msg.transforms = [
         _transform(buffer.header.stamp, BUFFER, s.riser.buffer_position,
                    buffer.pose.orientation),
@@ -177,13 +191,10 @@ def _marker(stamp: Any, ns: str, marker_id: int, kind: int, rgba: tuple[float, .
 def riser_markers(s: RiserSnapshot, stamp: Any, buffer: Any,
                   buffer_size: tuple[float, float, float]) -> Any:
     """MarkerArray: riser line, buffer box, buoyancy modules and vessel."""
-    out = msgs.visualization_msgs.MarkerArray()
+    out = MarkerArray()
     line = _marker(stamp, 'riser', 0, Marker.LINE_STRIP, (0.9, 0.6, 0.1, 1.0))
     line.scale.x = 1.0
-    for position in s.riser.joint_positions:
-        p = msgs.geometry_msgs.Point()
-        set_point(p, position)
-        line.points.append(p)
+    line.points = points(s.riser.joint_positions)
     box = _marker(stamp, 'buffer', 0, Marker.CUBE, (0.2, 0.4, 0.9, 1.0))
     box.pose = buffer.pose
     box.scale.x, box.scale.y, box.scale.z = buffer_size
@@ -195,7 +206,7 @@ def riser_markers(s: RiserSnapshot, stamp: Any, buffer: Any,
         out.markers.append(module)
     vessel = _marker(stamp, 'vessel', 0, Marker.CUBE, (0.6, 0.6, 0.6, 1.0))
     set_point(vessel.pose.position, s.vessel_reference)
-    set_quaternion_from_rpy(vessel.pose.orientation, *(float(a) for a in s.vessel_rpy))
+    set_quaternion_from_rpy(vessel.pose.orientation, *floats(s.vessel_rpy))
     vessel.scale.x, vessel.scale.y, vessel.scale.z = 90.0, 18.0, 10.0
     out.markers.append(vessel)
     return out
@@ -214,6 +225,6 @@ def markers(s: SystemSnapshot, stamp: Any, odom: Any, buffer: Any,
 
 
 def sim_event(stamp: Any, level: int, source: str, code: str, text: str) -> Any:
-    msg = _header(msgs.dsm_interfaces.SimEvent(), stamp, '')
+    msg = _header(SimEvent(), stamp, '')
     msg.level, msg.source, msg.code, msg.text = level, source, code, text
     return msg
