@@ -217,9 +217,8 @@ class MiningSystem:
     def _tow_position(self) -> np.ndarray:
         return self.vehicle.tow_point_world() - np.array([0.0, 0.0, self.depth])
 
-    def _current_at_vehicle(self) -> np.ndarray:
-        z = np.array([self._tow_position()[2]])
-        return self.riser.model.sea.current.velocity(z)[0]
+    def _current_at_vehicle(self) -> tuple[float, float, float]:
+        return self.riser.model.sea.current.velocity_at(float(self._tow_position()[2]))
 
     def set_commands(self, track_left: float, track_right: float,
                      vessel_x: float, vessel_y: float) -> None:

@@ -22,6 +22,14 @@ def test_current_profile_matches_parameters_md():
     assert np.allclose(v, [[0.0, 0.772, 0.0]], atol=1e-12)
 
 
+def test_current_at_one_depth_is_the_profile_to_the_bit():
+    rng = np.random.default_rng(3)
+    depths = np.concatenate([rng.uniform(-1100.0, 50.0, 500), [0.0, -1000.0, -999.9]])
+    for c in (CurrentProfile(), CurrentProfile(direction_deg=37.0, exponent=3.3)):
+        for z in depths:
+            assert c.velocity_at(float(z)) == tuple(c.velocity(np.array([z]))[0].tolist())
+
+
 def test_sea_state_without_waves_is_the_current():
     sea = SeaState(CurrentProfile())
     v, a = sea.kinematics(np.array([[0.0, 0.0, -200.0]]), 3.0)

@@ -42,6 +42,15 @@ class CurrentProfile:
         """Current velocity (n, 3) at depths z (n,)."""
         return self.speed(z)[:, None] * _horizontal(self.direction_deg)
 
+    def velocity_at(self, z: float) -> tuple[float, float, float]:
+        """The current velocity at one depth z: ``velocity`` of one point with the array
+        work only where the bits depend on it (numpy's vectorised power is not libm's ``pow``
+        in the last bit), for the vehicle's once-a-step look-up."""
+        s = min(max((self.depth + z) / self.depth, 0.0), 1.0)
+        speed = self.base + self.amplitude * float((np.array([s]) ** self.exponent)[0])
+        a = math.radians(self.direction_deg)
+        return speed * math.cos(a), speed * math.sin(a), speed * 0.0
+
 
 @dataclass(frozen=True)
 class SeaState:
