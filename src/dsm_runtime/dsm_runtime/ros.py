@@ -20,11 +20,12 @@ from types import ModuleType
 
 from dsm_runtime.errors import RuntimeConfigError
 
-__all__ = ['RUNTIME', 'DurabilityPolicy', 'Duration', 'HistoryPolicy', 'Node', 'Parameter',
-           'QoSProfile', 'ReliabilityPolicy', 'Time', 'msgs', 'rclpy']
+__all__ = ['QUIET_PUBLISHER_EVENTS', 'RUNTIME', 'DurabilityPolicy', 'Duration', 'HistoryPolicy',
+           'Node', 'Parameter', 'QoSProfile', 'ReliabilityPolicy', 'Time', 'msgs', 'rclpy']
 
 RCLPY_SUBMODULES = ('node', 'qos', 'time', 'duration', 'clock', 'parameter', 'executors',
-                    'serialization', 'logging', 'exceptions', 'task', 'signals')
+                    'serialization', 'logging', 'exceptions', 'task', 'signals',
+                    'event_handler')
 CHOICES = ('auto', 'rclpy', 'builtin')
 
 
@@ -86,3 +87,8 @@ HistoryPolicy = rclpy.qos.HistoryPolicy
 Parameter = rclpy.parameter.Parameter
 Time = rclpy.time.Time
 Duration = rclpy.duration.Duration
+# ``event_callbacks`` of the nodes' publishers: without rclpy's default handlers of the
+# incompatible-QoS and incompatible-type events. On rclpy each handler is a waitable that
+# every spin of the executor visits, two per publisher (the simulator's twelve publishers
+# made 24 of its waitables); the subscription at the other end of a mismatch still warns.
+QUIET_PUBLISHER_EVENTS = rclpy.event_handler.PublisherEventCallbacks(use_default_callbacks=False)

@@ -7,7 +7,7 @@ import inspect
 import pytest
 
 from dsm_runtime import rclpy_compat as rclpy
-from dsm_runtime.rclpy_compat import clock, duration, executors, node, qos, time
+from dsm_runtime.rclpy_compat import clock, duration, event_handler, executors, node, qos, time
 
 # (callable, parameter names in order, keyword-only names) as rclpy 7.1 declares them
 SIGNATURES = [
@@ -55,6 +55,12 @@ SIGNATURES = [
     (executors.Executor.spin_once, ['self', 'timeout_sec'], []),
     (executors.Executor.spin_until_future_complete, ['self', 'future', 'timeout_sec'], []),
     (executors.Executor.shutdown, ['self', 'timeout_sec'], []),
+    (event_handler.PublisherEventCallbacks.__init__, ['self'], [
+        'deadline', 'liveliness', 'incompatible_qos', 'incompatible_type', 'matched',
+        'use_default_callbacks']),
+    (event_handler.SubscriptionEventCallbacks.__init__, ['self'], [
+        'deadline', 'incompatible_qos', 'liveliness', 'message_lost', 'incompatible_type',
+        'matched', 'use_default_callbacks']),
 ]
 
 
@@ -68,7 +74,7 @@ def test_signature_matches_rclpy(function, positional, keyword_only):
 
 def test_module_and_member_names():
     for name in ('node', 'qos', 'time', 'duration', 'clock', 'parameter', 'executors',
-                 'serialization', 'logging', 'exceptions', 'task'):
+                 'serialization', 'logging', 'exceptions', 'task', 'event_handler'):
         assert hasattr(rclpy, name)
     for name in ('ReliabilityPolicy', 'DurabilityPolicy', 'HistoryPolicy', 'LivelinessPolicy',
                  'qos_profile_sensor_data', 'qos_profile_default', 'qos_profile_system_default',

@@ -2,8 +2,8 @@
 
 Same module names and signatures as rclpy: ``init``, ``shutdown``, ``spin``, ``node.Node``,
 ``qos``, ``time``, ``duration``, ``clock``, ``parameter``, ``executors``, ``serialization``,
-``logging``, ``exceptions``, ``task``. Messages travel over the transport chosen by
-``DSM_TRANSPORT`` (dds by default, or inprocess).
+``logging``, ``exceptions``, ``task``, ``event_handler``. Messages travel over the transport
+chosen by ``DSM_TRANSPORT`` (dds by default, or inprocess).
 """
 
 from __future__ import annotations
@@ -14,6 +14,7 @@ from . import (
     clock_type,
     context,
     duration,
+    event_handler,
     exceptions,
     executors,
     logging,
@@ -37,9 +38,9 @@ from .task import Future
 
 __all__ = [
     'Context', 'Future', 'Node', 'SignalHandlerOptions', 'callback_groups', 'clock',
-    'clock_type', 'context', 'create_node', 'duration', 'exceptions', 'executors',
-    'get_default_context', 'get_global_executor', 'init', 'logging', 'node', 'ok', 'parameter',
-    'publisher', 'qos', 'serialization', 'shutdown', 'signals', 'spin', 'spin_once',
+    'clock_type', 'context', 'create_node', 'duration', 'event_handler', 'exceptions',
+    'executors', 'get_default_context', 'get_global_executor', 'init', 'logging', 'node', 'ok',
+    'parameter', 'publisher', 'qos', 'serialization', 'shutdown', 'signals', 'spin', 'spin_once',
     'spin_until_future_complete', 'subscription', 'task', 'time', 'timer', 'try_shutdown',
     'utilities',
 ]

@@ -20,7 +20,7 @@ import time
 
 from dsm_runtime.node_support import NodeConfigError, declare_dataclass, run_node, stamp_ns
 from dsm_runtime.reader_wait import declare_reader_counts
-from dsm_runtime.ros import msgs, rclpy
+from dsm_runtime.ros import QUIET_PUBLISHER_EVENTS, msgs, rclpy
 from dsm_runtime.startup_cache import memo
 from dsm_sim.driver_contract import DriverContract
 from dsm_sim.errors import PhysicsDivergenceError
@@ -101,8 +101,9 @@ class SimNode(rclpy.node.Node):
         buffer = self.system.riser.params.buffer
         self.buffer_size = (buffer.width, buffer.breadth, buffer.height)
 
-        self.pub = {name: self.create_publisher(kind, topic, 10) for name, kind, topic in (
-            *build.VEHICLE_OUTPUTS, *build.RISER_OUTPUTS)}
+        self.pub = {name: self.create_publisher(kind, topic, 10,
+                                                event_callbacks=QUIET_PUBLISHER_EVENTS)
+                    for name, kind, topic in (*build.VEHICLE_OUTPUTS, *build.RISER_OUTPUTS)}
         self.publishers_by_topic = {pub.topic_name: pub for pub in self.pub.values()}
         self.gate = LockstepGate((TRACK_CMD, VESSEL_SETPOINT))
         self.compression = CompressionWatch()  # effective tension below zero: events
