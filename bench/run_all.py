@@ -19,11 +19,14 @@ on this tree only.
 
     .venv/bin/python bench/run_all.py [--quick] [--duration 1100] [--mission-repeats 2]
                                       [--only NAME ...] [--baseline DIR]
-                                      [--ros-install DIR] [--scenario FILE ...]
+                                      [--ros-install DIR [--baseline-ros-install DIR]]
+                                      [--scenario FILE ...]
                                       [--json FILE]
 
 ``--ros-install DIR`` (a colcon install directory of this tree, ROS 2 Jazzy at /opt/ros/jazzy)
-runs the mission on rclpy too, beside the in-process and DDS runs. ``--scenario FILE`` (a
+runs the mission on rclpy too, beside the in-process and DDS runs; with
+``--baseline-ros-install DIR`` (the baseline's install) the baseline's rclpy missions alternate
+with this tree's. ``--scenario FILE`` (a
 parameter file such as config/scenarios/moderate.yaml) adds in-process missions of this tree
 in that scenario (``dsm run --config FILE``), figures ``mission_rtf_inprocess_<name>``.
 """
@@ -41,6 +44,7 @@ import statistics
 import subprocess
 import sys
 import tempfile
+import time
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -79,15 +83,16 @@ class Tree:
     label: str
     root: Path
     python: str
+    ros_install: Path | None = None  # its colcon install directory, for the rclpy missions
 
 
-def baseline_tree(directory: Path) -> Tree:
+def baseline_tree(directory: Path, ros_install: Path | None) -> Tree:
     root = directory.resolve()
     python = root / '.venv' / 'bin' / 'python'
     if not (root / 'bench').is_dir() or not python.is_file():
         raise SystemExit(f'run_all: --baseline {directory}: expected a checkout with bench/ '
                          f'and its own .venv (no {python})')
-    return Tree('baseline', root, str(python))
+    return Tree('baseline', root, str(python), ros_install)
 
 
 def machine() -> dict[str, Any]:
@@ -121,60 +126,63 @@ def run_script(name: str, arguments: list[str], tree: Tree) -> dict[str, Any]:
 
 
 def mission_command(out: Path, duration: float, transport: str, tree: Tree,
-                    ros_install: Path | None, scenario: Path | None = None) -> list[str]:
-    """`dsm run` in process, over DDS, or on rclpy (in a shell with ROS and ``ros_install``
-    sourced: ros2 run nodes, ros2 bag record), in the sea of ``scenario`` if given."""
+                    scenario: Path | None = None) -> list[str]:
+    """`dsm run` in process, over DDS, or on rclpy (in a shell with ROS and the tree's
+    ``ros_install`` sourced: ros2 run nodes, ros2 bag record), in the sea of ``scenario`` if
+    given."""
     arguments = ['run', '--duration', str(duration), '--out', str(out), '--no-analysis',
                  '--quiet', *(['--inprocess'] if transport == 'inprocess' else []),
                  *(['--config', str(scenario)] if scenario is not None else [])]
     if transport == 'rclpy':
-        assert ros_install is not None
+        assert tree.ros_install is not None
         return ['bash', '-c', f'source {shlex.quote(str(ROS_SETUP))} && source '
-                f'{shlex.quote(str(ros_install / "setup.bash"))} && exec dsm '
+                f'{shlex.quote(str(tree.ros_install / "setup.bash"))} && exec dsm '
                 f'{shlex.join(arguments)}']
     return [tree.python, '-m', 'dsm_runtime.cli.main', *arguments]
 
 
 def run_mission(out: Path, duration: float, transport: str, tree: Tree,
-                ros_install: Path | None = None,
                 scenario: Path | None = None) -> dict[str, float]:
-    """One `dsm run`; its wall time and real-time factor from the bag's metadata."""
+    """One `dsm run`: its wall time and real-time factor from the bag's metadata, and the
+    wall time of the whole command (``command_s``: the interpreter's start and the imports
+    before the run's clock starts included)."""
     env = dict(os.environ, ROS_DOMAIN_ID=str(random.randint(100, 200)))
     if transport == 'rclpy':
         env = {k: v for k, v in env.items() if k != 'DSM_RUNTIME'}
         env.update(ROS_DOMAIN_ID=str(random.randint(1, 100)),
                    ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
-    result = subprocess.run(mission_command(out, duration, transport, tree, ros_install,
-                                            scenario),
+    start = time.monotonic()
+    result = subprocess.run(mission_command(out, duration, transport, tree, scenario),
                             capture_output=True, text=True, cwd=tree.root, env=env)
+    command_s = time.monotonic() - start
     if result.returncode != 0:
         lines = result.stderr.strip().splitlines() or ['no output']
         errors = [line for line in lines if 'error' in line.lower()] or lines
         raise BenchError(f'dsm run ({transport}) failed with exit status '
                          f'{result.returncode}: {errors[-1]}')
     custom = BagReader(out).custom_data or {}
-    return {key: float(custom[f'dsm.run.{key}']) for key in ('wall_s', 'rtf', 'sim_s')}
+    return {**{key: float(custom[f'dsm.run.{key}']) for key in ('wall_s', 'rtf', 'sim_s')},
+            'command_s': command_s}
 
 
 def mission_figures(duration: float, repeats: int, analysis_repeats: int,
                     directory: Path, trees: list[Tree],
-                    ros_install: Path | None = None,
                     scenarios: tuple[Path, ...] = ()) -> dict[str, dict[str, Any]]:
     """RTF in process and over DDS of every tree (runs alternating between the trees), and on
-    rclpy (``ros_install``: this tree's colcon install directory); then the analysis and the
-    animation of this tree's first in-process bag; figures per tree label."""
+    rclpy of every tree with a colcon install (``Tree.ros_install``) if this tree has one;
+    then the analysis and the animation of this tree's first in-process bag; figures per tree
+    label."""
     figures: dict[str, dict[str, Any]] = {tree.label: {} for tree in trees}
     first_bag: Path | None = None
     print(f'\n== mission: dsm run --duration {duration:g}, {repeats} repeats per transport'
           f'{" and tree" if len(trees) > 1 else ""}', flush=True)
-    for transport in ('inprocess', 'dds', *(['rclpy'] if ros_install else [])):
-        on = trees if transport != 'rclpy' else trees[-1:]  # rclpy: this tree's workspace
+    for transport in ('inprocess', 'dds', *(['rclpy'] if trees[-1].ros_install else [])):
+        on = trees if transport != 'rclpy' else [t for t in trees if t.ros_install]
         runs: dict[str, list[dict[str, float]]] = {tree.label: [] for tree in on}
         for k in range(repeats):
             for tree in on:
                 out = directory / f'{tree.label}_{transport}_{k}'
-                runs[tree.label].append(run_mission(out, duration, transport, tree,
-                                                    ros_install))
+                runs[tree.label].append(run_mission(out, duration, transport, tree))
                 if tree is trees[-1]:
                     first_bag = first_bag or out
         for tree in on:
@@ -182,6 +190,8 @@ def mission_figures(duration: float, repeats: int, analysis_repeats: int,
             wall = [r['wall_s'] for r in runs[tree.label]]
             figures[tree.label][f'mission_rtf_{transport}'] = figure(rtf, 'x real time')
             figures[tree.label][f'mission_wall_{transport}'] = figure(wall, 's')
+            figures[tree.label][f'mission_command_{transport}'] = figure(
+                [r['command_s'] for r in runs[tree.label]], 's')
             print(f'  {tree.label:8s} {transport:9s} {duration:g} s simulated: RTF median '
                   f'{statistics.median(rtf):.1f} ({min(rtf):.1f}..{max(rtf):.1f}), wall median '
                   f'{statistics.median(wall):.1f} s ({min(wall):.1f}..{max(wall):.1f})',
@@ -242,6 +252,9 @@ def main() -> int:
     parser.add_argument('--ros-install', type=Path, default=None, metavar='DIR',
                         help='a colcon install directory of this tree: the mission also runs '
                              'on rclpy (ROS 2 Jazzy, ros2 run nodes, ros2 bag record)')
+    parser.add_argument('--baseline-ros-install', type=Path, default=None, metavar='DIR',
+                        help="the baseline's colcon install directory: its mission runs on "
+                             'rclpy too, alternating with this tree\'s (needs --ros-install)')
     parser.add_argument('--scenario', type=Path, nargs='+', default=[], metavar='FILE',
                         help='also run the in-process mission of this tree with each of these '
                              'parameter files (dsm run --config FILE)')
@@ -258,9 +271,11 @@ def main() -> int:
     started = datetime.datetime.now(datetime.timezone.utc).isoformat(timespec='seconds')
     print(f'machine: {info["cpu"]}, {info["cores"]} cores, {info["system"]}, '
           f'Python {info["python"]}; started {started}', flush=True)
-    trees = [Tree('new', REPO, sys.executable)]
+    if args.baseline_ros_install is not None and args.ros_install is None:
+        parser.error('--baseline-ros-install needs --ros-install')
+    trees = [Tree('new', REPO, sys.executable, args.ros_install)]
     if args.baseline is not None:
-        trees.insert(0, baseline_tree(args.baseline))
+        trees.insert(0, baseline_tree(args.baseline, args.baseline_ros_install))
     results: dict[str, dict[str, dict[str, Any]]] = {tree.label: {} for tree in trees}
     failures: list[str] = []
     for name in selected:
@@ -270,7 +285,6 @@ def main() -> int:
                     scenarios = tuple(path.resolve() for path in args.scenario)
                     for label, figures in mission_figures(duration, mission_repeats,
                                                           analysis_repeats, Path(tmp), trees,
-                                                          args.ros_install,
                                                           scenarios).items():
                         results[label][name] = figures
                 continue
