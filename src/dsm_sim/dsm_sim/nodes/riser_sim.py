@@ -28,7 +28,7 @@ import numpy as np
 
 from dsm_runtime.geometry import rotation_matrix, yaw_from_quaternion
 from dsm_runtime.node_support import NodeConfigError, declare_dataclass, run_node, stamp_ns
-from dsm_runtime.ros import msgs, rclpy
+from dsm_runtime.ros import QUIET_PUBLISHER_EVENTS, msgs, rclpy
 from dsm_sim.errors import PhysicsDivergenceError
 from dsm_sim.nodes import sim_messages as build
 from dsm_sim.riser import RiserParams
@@ -73,7 +73,8 @@ class RiserSimNode(rclpy.node.Node):
         self.setpoint = None
         self.next_markers = 0.0
         self.riser_wall = 0.0  # the wall time the riser state stands for
-        self.pub = {name: self.create_publisher(kind, topic, 10)
+        self.pub = {name: self.create_publisher(kind, topic, 10,
+                                                event_callbacks=QUIET_PUBLISHER_EVENTS)
                     for name, kind, topic in build.RISER_OUTPUTS}
         self.create_subscription(msgs.nav_msgs.Odometry, 'vehicle/odom', self.on_odom, 10)
         self.create_subscription(msgs.geometry_msgs.PoseStamped, 'vessel/setpoint',
