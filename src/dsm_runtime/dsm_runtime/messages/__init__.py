@@ -3,8 +3,9 @@
 Classes are generated from the project's ``.msg`` files and the ROS 2 Jazzy standard types
 of rosbags' typestore, and look like rosidl's: keyword constructor with nested defaults,
 value equality, ``__slots__``, ``get_fields_and_field_types()``, constants as class
-attributes, numeric arrays as numpy arrays. Serialisation is rosbags' CDR code run on
-these classes: little-endian CDR with the 4-byte encapsulation header, as ROS 2 writes it.
+attributes, numeric arrays as numpy arrays. Serialisation is little-endian CDR with the
+4-byte encapsulation header, as ROS 2 writes it: code generated per class (cdr.py), byte-equal
+to rosbags' CDR code, which still reads big-endian input.
 """
 
 from __future__ import annotations
@@ -13,6 +14,7 @@ import struct
 
 from rosbags.serde import SerdeError
 
+from .cdr import CdrCodecs
 from .classes import field_specs, make_class
 from .errors import MessageFieldError, UnknownMessageTypeError
 from .fields import find_invalid_field
@@ -47,6 +49,8 @@ class MessageDecodeError(ValueError):
 
 _STORE = MessageStore()
 _CLASSES: dict[str, type] = {}
+# what the generated code raises on a field value it cannot encode
+_ENCODE_ERRORS = (struct.error, AttributeError, TypeError, ValueError, OverflowError)
 
 
 def _build(type_name: str) -> type:
@@ -70,6 +74,9 @@ def get_message(type_name: str) -> type:
     return cls
 
 
+_CODECS = CdrCodecs(get_message)
+
+
 def message_packages() -> set[str]:
     """The names of the message packages the built-in classes cover."""
     return _STORE.packages()
@@ -86,13 +93,17 @@ def type_name_of(msg_or_cls: object) -> str:
 
 def serialize(msg: object) -> bytes:
     """Little-endian CDR with the 4-byte encapsulation header (as rmw writes it)."""
-    type_name = type_name_of(msg)
+    cls = msg.__class__
     try:
-        return bytes(_STORE.typestore.serialize_cdr(msg, type_name, little_endian=True))
-    except (SerdeError, struct.error, AttributeError, TypeError, ValueError,
-            OverflowError) as exc:
+        func = _CODECS.serializers[cls]
+    except KeyError:
+        type_name_of(msg)  # not a message class: UnknownMessageTypeError
+        func = _CODECS.serializer(cls)
+    try:
+        return func(msg)
+    except _ENCODE_ERRORS as exc:
         problem = find_invalid_field(msg)
-        short = type_name.rsplit('/', 1)[-1]
+        short = cls.__msgtype__.rsplit('/', 1)[-1]
         raise MessageFieldError(f'cannot serialize {short}: {problem or exc}') from None
 
 
@@ -100,8 +111,14 @@ def deserialize(data: bytes, type_name: str) -> object:
     """A message object from CDR bytes of the given type."""
     cls = get_message(type_name)
     try:
+        func = _CODECS.deserializers[cls]
+    except KeyError:
+        func = _CODECS.deserializer(cls)
+    try:
+        if data[:2] == b'\x00\x01':  # little-endian CDR; rosbags reads the rest or rejects it
+            return func(data)
         return _STORE.typestore.deserialize_cdr(data, cls.__msgtype__)
-    except (SerdeError, MessageFieldError) as exc:
+    except (SerdeError, struct.error, ValueError) as exc:
         raise MessageDecodeError(
             f'cannot deserialize {cls.__msgtype__}: {exc}') from None
 
