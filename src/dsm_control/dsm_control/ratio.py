@@ -36,6 +36,10 @@ from dsm_control.validation import (
 
 CONTROLLER_MODES = ("paper", "enhanced")
 
+# the rules of the inputs checked at every control step, built once
+_POSITIVE = above(0.0)
+_ABOVE_MINUS_ONE = above(-1.0)
+
 # Gain-tuning tables (reference/PARAMETERS.md): rows error NB..PB, columns error rate NB..PB.
 DELTA_KP_TABLE: tuple[tuple[str, ...], ...] = (
     ("PB", "PB", "PM", "PM", "PS", "ZO", "ZO"),
@@ -160,8 +164,8 @@ def track_speeds(speed: float, ratio: float, max_track_speed: float) -> tuple[fl
     """(V_l, V_r) = (2 V / (i + 1), 2 i V / (i + 1)) (eq. 12), both scaled down by one factor
     when either exceeds ``max_track_speed`` so that V_r / V_l stays i."""
     speed = check("speed", speed)
-    ratio = check("ratio", ratio, above(-1.0))
-    limit = check("max_track_speed", max_track_speed, above(0.0))
+    ratio = check("ratio", ratio, _ABOVE_MINUS_ONE)
+    limit = check("max_track_speed", max_track_speed, _POSITIVE)
     left = 2.0 * speed / (ratio + 1.0)
     right = ratio * left
     largest = max(abs(left), abs(right))
@@ -204,8 +208,8 @@ class FuzzyAdaptivePidRatioController:
     def update(self, e: float, alpha: float, dt: float, nominal_ratio: float = 1.0) -> float:
         """Speed ratio i = i0 + delta_i for the current errors, after a step of ``dt`` s."""
         e, alpha = check("e", e), check("alpha", alpha)
-        dt = check("dt", dt, above(0.0))
-        i0 = check("nominal_ratio", nominal_ratio, above(0.0))
+        dt = check("dt", dt, _POSITIVE)
+        i0 = check("nominal_ratio", nominal_ratio, _POSITIVE)
         p = self.params
         error = -(e + p.lookahead * math.sin(alpha))
         dkp, dki, dkd = self.gain_increments(e, alpha)
@@ -277,7 +281,7 @@ class CurvatureFeedforwardRatioController:
         (s), speed set point ``speed`` (m/s) and the signed radius (m, 0 on a line) of the
         path ahead (the tracker's ``radius_ahead``)."""
         e, alpha = check("e", e), check("alpha", alpha)
-        dt = check("dt", dt, above(0.0))
+        dt = check("dt", dt, _POSITIVE)
         speed = check("speed", speed)
         radius = check("radius", radius)
         p = self.params

@@ -19,16 +19,16 @@ Sign conventions (world ENU, yaw CCW positive, R > 0 for a left turn):
 
 from __future__ import annotations
 
-import dataclasses
 import math
+from typing import NamedTuple
 
 from dsm_control.path import ArcSegment, KeyholePath, LineSegment, wrap_angle
 from dsm_control.validation import ParameterError, above, check
 
 
-@dataclasses.dataclass(frozen=True)
-class TrackingError:
-    """Deviation of the vehicle from the path at one instant (eqs. 13-15)."""
+class TrackingError(NamedTuple):
+    """Deviation of the vehicle from the path at one instant (eqs. 13-15): immutable, and a
+    named tuple because one is built at every control step (a frozen dataclass costs more)."""
 
     e: float
     alpha: float
@@ -66,6 +66,11 @@ class PathTracker:
         self.preview_distance = check("preview_distance", preview_distance,
                                       above(0.0, inclusive=True))
         self._ratios = tuple(nominal_ratio(s.radius, self.track_gauge) for s in path.segments)
+        # what the projection reads at every step: a line's (cos, sin) of its heading, an
+        # arc's turning centre
+        self._constants = tuple(
+            (math.cos(s.heading), math.sin(s.heading)) if isinstance(s, LineSegment) else s.center
+            for s in path.segments)
         self.reset()
 
     def reset(self) -> None:
@@ -78,44 +83,47 @@ class PathTracker:
     def update(self, x: float, y: float, yaw: float) -> TrackingError:
         """Tracking error of the vehicle at (``x``, ``y``) with heading ``yaw`` (rad)."""
         x, y, yaw = check("x", x), check("y", y), check("yaw", yaw)
-        last = len(self.path.segments) - 1
+        segments, starts = self.path.segments, self.path.starts
+        last = len(segments) - 1
         while True:
-            seg = self.path.segments[self.segment_index]
-            s_local, e, tangent, swept = self._project(seg, x, y)
-            if s_local < seg.length or self.segment_index == last:
+            index = self.segment_index
+            seg = segments[index]
+            s_local, e, tangent, swept = self._project(seg, self._constants[index], x, y)
+            if s_local < seg.length or index == last:
                 break
             self.segment_index += 1
             self._polar = math.nan
-        finished = self.segment_index == last and s_local >= seg.length
+        finished = index == last and s_local >= seg.length
         along = min(max(s_local, 0.0), seg.length)
-        here = self.path.starts[self.segment_index] + along
+        here = starts[index] + along
         self._progress = max(self._progress, here)
-        ahead, starts = self.segment_index, self.path.starts
+        ahead = index
         while ahead < last and here + self.preview_distance >= starts[ahead + 1]:
             ahead += 1
         return TrackingError(
             e=e,
             alpha=wrap_angle(yaw - tangent),
             delta_theta=swept,
-            segment_index=self.segment_index,
+            segment_index=index,
             segment_type=seg.kind,
             radius=seg.radius,
-            nominal_ratio=self._ratios[self.segment_index],
+            nominal_ratio=self._ratios[index],
             progress=self._progress,
             path_length=self.path.length,
             finished=finished,
-            radius_ahead=self.path.segments[ahead].radius,
+            radius_ahead=segments[ahead].radius,
         )
 
     def _project(
-        self, seg: LineSegment | ArcSegment, x: float, y: float
+        self, seg: LineSegment | ArcSegment, constants: tuple[float, float], x: float, y: float
     ) -> tuple[float, float, float, float]:
-        """Local distance along ``seg``, e, path tangent heading and swept angle (eq. 13)."""
+        """Local distance along ``seg``, e, path tangent heading and swept angle (eq. 13);
+        ``constants``: the segment's entry of ``_constants``."""
         if isinstance(seg, LineSegment):
             dx, dy = x - seg.start[0], y - seg.start[1]
-            c, s = math.cos(seg.heading), math.sin(seg.heading)
+            c, s = constants
             return dx * c + dy * s, c * dy - s * dx, seg.heading, 0.0
-        cx, cy = seg.center
+        cx, cy = constants
         theta = math.atan2(y - cy, x - cx)
         if math.isnan(self._polar):
             start_polar = math.atan2(seg.start[1] - cy, seg.start[0] - cx)

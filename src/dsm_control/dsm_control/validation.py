@@ -37,9 +37,12 @@ def between(low: float, high: float) -> Rule:
 
 def check(name: str, value: Any, rule: Rule | None = None) -> float:
     """Return ``value`` as a finite float satisfying ``rule``; otherwise raise naming ``name``."""
-    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+    if value.__class__ is float:  # the usual case, without the slower numbers.Real look-up
+        number = value
+    elif isinstance(value, bool) or not isinstance(value, numbers.Real):
         raise ParameterError(f"'{name}' must be a number, got {value!r}")
-    number = float(value)
+    else:
+        number = float(value)
     if not math.isfinite(number):
         raise ParameterError(f"'{name}' must be finite, got {value!r}")
     if rule is not None and not rule.holds(number):

@@ -221,7 +221,9 @@ class VesselFollowPlanner:
         """Set point at time ``t`` (s) for the vehicle pose (x, y, yaw); ``vessel_xy`` places
         the first set point."""
         t = check("t", t)
-        vx, vy, yaw = (check(f"vehicle_xy_yaw[{k}]", v) for k, v in enumerate(vehicle_xy_yaw))
+        vx, vy, yaw = vehicle_xy_yaw
+        vx, vy = check("vehicle_xy_yaw[0]", vx), check("vehicle_xy_yaw[1]", vy)
+        yaw = check("vehicle_xy_yaw[2]", yaw)
         p = self.params
         if self._time is None:
             self._time = t
@@ -241,7 +243,8 @@ class VesselFollowPlanner:
         if buffer_xy is None:
             bx, by = self.position
         else:
-            bx, by = (check(f"buffer_xy[{k}]", v) for k, v in enumerate(buffer_xy))
+            bx, by = buffer_xy
+            bx, by = check("buffer_xy[0]", bx), check("buffer_xy[1]", by)
         self.span = math.hypot(bx - vx, by - vy)
         gx, gy = self.position
         if self.wants_path and self._path is not None:

@@ -187,14 +187,22 @@ class ExactTimeSync:
 
     def add(self, index: int, msg: Any) -> None:
         stamp = stamp_ns(msg)
-        slot = self._pending.setdefault(stamp, [None] * self._inputs)
+        pending = self._pending
+        slot = pending.get(stamp)
+        if slot is None:
+            slot = pending[stamp] = [None] * self._inputs
         slot[index] = msg
-        if all(m is not None for m in slot):
-            for old in [s for s in self._pending if s <= stamp]:
+        for m in slot:
+            if m is None:  # an input of this stamp is still missing
+                if len(pending) > self._queue_size:
+                    del pending[min(pending)]
+                    self.dropped += 1
+                return
+        if len(pending) == 1:
+            pending.clear()  # the lockstep case: nothing older is waiting
+        else:
+            for old in [s for s in pending if s <= stamp]:
                 if old != stamp:
                     self.dropped += 1
-                del self._pending[old]
-            self._callback(*slot)
-        elif len(self._pending) > self._queue_size:
-            del self._pending[min(self._pending)]
-            self.dropped += 1
+                del pending[old]
+        self._callback(*slot)

@@ -47,12 +47,16 @@ class ControlSurface:
         self._step1 = (first.high - first.low) / (self.resolution - 1)
         self._step2 = (second.high - second.low) / (self.resolution - 1)
         self._rows = self.values.tolist()
+        self._top = float(self.resolution - 1)
 
     def evaluate(self, x1: float, x2: float) -> tuple[float, ...]:
         """Bilinearly interpolated outputs at one point (fast scalar path)."""
-        last = self.resolution - 1
-        u = min(max((x1 - self._low1) / self._step1, 0.0), float(last))
-        v = min(max((x2 - self._low2) / self._step2, 0.0), float(last))
+        last, top = self.resolution - 1, self._top
+        # clamped to the grid by comparisons, the same as min(max(.)) without the calls
+        u = (x1 - self._low1) / self._step1
+        u = 0.0 if u < 0.0 else top if u > top else u
+        v = (x2 - self._low2) / self._step2
+        v = 0.0 if v < 0.0 else top if v > top else v
         i = min(int(u), last - 1)
         j = min(int(v), last - 1)
         fu, fv = u - i, v - j

@@ -11,6 +11,8 @@ that stamp. The PID's step is the time between consecutive stamps.
 
 from __future__ import annotations
 
+from functools import partial
+
 from dsm_control.ratio import (
     CurvatureFeedforwardRatioController,
     FuzzyAdaptivePidRatioController,
@@ -41,9 +43,9 @@ class RatioControllerNode(rclpy.node.Node):
             TrackCommand, 'vehicle/track_cmd', 10), declare_reader_counts(self))
         self.sync = ExactTimeSync(2, self.on_pair)
         self.create_subscription(TrackingError, 'vehicle/tracking_error',
-                                 lambda m: self.sync.add(0, m), 10)
+                                 partial(self.sync.add, 0), 10)
         self.create_subscription(SpeedSetpoint, 'vehicle/speed_setpoint',
-                                 lambda m: self.sync.add(1, m), 10)
+                                 partial(self.sync.add, 1), 10)
 
     def on_pair(self, err: TrackingError, setpoint: SpeedSetpoint) -> None:
         stamp = stamp_ns(err)

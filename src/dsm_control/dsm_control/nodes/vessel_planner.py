@@ -12,6 +12,8 @@ vessel and buffer positions received.
 
 from __future__ import annotations
 
+from functools import partial
+
 from dsm_control.validation import ParameterError
 from dsm_control.vessel_planner import VesselFollowPlanner, VesselPlannerParams
 from dsm_runtime.geometry import yaw_from_quaternion
@@ -49,9 +51,9 @@ class VesselPlannerNode(rclpy.node.Node):
                                                 else [])
         if pair:
             self.sync = ExactTimeSync(1 + len(inputs), self.on_state)
-            self.create_subscription(Odometry, 'vehicle/odom', lambda m: self.sync.add(0, m), 10)
+            self.create_subscription(Odometry, 'vehicle/odom', partial(self.sync.add, 0), 10)
             for k, (kind, topic) in enumerate(inputs, start=1):
-                self.create_subscription(kind, topic, lambda m, k=k: self.sync.add(k, m), 10)
+                self.create_subscription(kind, topic, partial(self.sync.add, k), 10)
         else:
             self.create_subscription(Odometry, 'vehicle/odom', self.on_latest, 10)
             for kind, topic in inputs:
