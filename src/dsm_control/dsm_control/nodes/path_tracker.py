@@ -19,7 +19,7 @@ from dsm_runtime.node_support import (
     run_node,
 )
 from dsm_runtime.reader_wait import declare_reader_counts, held_publisher
-from dsm_runtime.ros import msgs, rclpy
+from dsm_runtime.ros import QUIET_PUBLISHER_EVENTS, msgs, rclpy
 
 Odometry = msgs.nav_msgs.Odometry
 Path = msgs.nav_msgs.Path
@@ -45,7 +45,8 @@ class PathTrackerNode(rclpy.node.Node):
             raise NodeConfigError(str(exc)) from None
         self.path_pub = self.create_publisher(Path, 'mission/path', latched_qos())
         self.error_pub = held_publisher(self, self.create_publisher(
-            TrackingError, 'vehicle/tracking_error', 10), declare_reader_counts(self))
+            TrackingError, 'vehicle/tracking_error', 10, event_callbacks=QUIET_PUBLISHER_EVENTS),
+            declare_reader_counts(self))
         self.create_subscription(Odometry, 'vehicle/odom', self.on_odom, 10)
         self.path_pub.publish(self.path_message(spacing))
         self.get_logger().info(

@@ -20,7 +20,7 @@ from dsm_control.ratio import (
 )
 from dsm_runtime.node_support import ExactTimeSync, declare_dataclass, run_node, stamp_ns
 from dsm_runtime.reader_wait import declare_reader_counts, held_publisher
-from dsm_runtime.ros import msgs, rclpy
+from dsm_runtime.ros import QUIET_PUBLISHER_EVENTS, msgs, rclpy
 from dsm_runtime.startup_cache import memo
 
 TrackingError = msgs.dsm_interfaces.TrackingError
@@ -40,7 +40,8 @@ class RatioControllerNode(rclpy.node.Node):
         self.first_step = self.declare_parameter('first_step', 0.1).value
         self.last_stamp: int | None = None
         self.pub = held_publisher(self, self.create_publisher(
-            TrackCommand, 'vehicle/track_cmd', 10), declare_reader_counts(self))
+            TrackCommand, 'vehicle/track_cmd', 10, event_callbacks=QUIET_PUBLISHER_EVENTS),
+            declare_reader_counts(self))
         self.sync = ExactTimeSync(2, self.on_pair)
         self.create_subscription(TrackingError, 'vehicle/tracking_error',
                                  partial(self.sync.add, 0), 10)

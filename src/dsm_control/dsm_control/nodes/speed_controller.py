@@ -9,7 +9,7 @@ from __future__ import annotations
 from dsm_control.speed import FuzzySpeedController, SpeedControllerParams
 from dsm_runtime.node_support import declare_dataclass, run_node
 from dsm_runtime.reader_wait import declare_reader_counts, held_publisher
-from dsm_runtime.ros import msgs, rclpy
+from dsm_runtime.ros import QUIET_PUBLISHER_EVENTS, msgs, rclpy
 from dsm_runtime.startup_cache import memo
 
 TrackingError = msgs.dsm_interfaces.TrackingError
@@ -24,7 +24,8 @@ class SpeedControllerNode(rclpy.node.Node):
         self.controller = FuzzySpeedController(
             declare_dataclass(self, '', SpeedControllerParams), memo())
         self.pub = held_publisher(self, self.create_publisher(
-            SpeedSetpoint, 'vehicle/speed_setpoint', 10), declare_reader_counts(self))
+            SpeedSetpoint, 'vehicle/speed_setpoint', 10, event_callbacks=QUIET_PUBLISHER_EVENTS),
+            declare_reader_counts(self))
         self.create_subscription(TrackingError, 'vehicle/tracking_error', self.on_error, 10)
 
     def on_error(self, err: TrackingError) -> None:

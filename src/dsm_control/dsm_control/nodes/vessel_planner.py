@@ -25,7 +25,7 @@ from dsm_runtime.node_support import (
     stamp_ns,
 )
 from dsm_runtime.reader_wait import declare_reader_counts, held_publisher
-from dsm_runtime.ros import msgs, rclpy
+from dsm_runtime.ros import QUIET_PUBLISHER_EVENTS, msgs, rclpy
 
 Odometry = msgs.nav_msgs.Odometry
 Path = msgs.nav_msgs.Path
@@ -42,7 +42,8 @@ class VesselPlannerNode(rclpy.node.Node):
         use_buffer = self.declare_parameter('use_buffer_feedback', False).value
         pair = self.declare_parameter('pair_by_stamp', True).value
         self.pub = held_publisher(self, self.create_publisher(
-            PoseStamped, 'vessel/setpoint', 10), declare_reader_counts(self))
+            PoseStamped, 'vessel/setpoint', 10, event_callbacks=QUIET_PUBLISHER_EVENTS),
+            declare_reader_counts(self))
         self.latest: dict[str, object] = {}
         self.pending: tuple[Odometry, Odometry | None, PoseStamped | None] | None = None
         if self.planner.wants_path:
