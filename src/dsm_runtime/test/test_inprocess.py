@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import threading
+import time
 
 import pytest
 
@@ -270,3 +271,91 @@ def test_executor_shutdown_ends_spin_quietly(context):
     executor.spin()  # returns once the executor is shut down; the context stays up
     stopper.join()
     assert rclpy.ok(context=context) and executor.get_nodes() == []
+
+
+def test_delivery_to_a_waiting_spin_wakes_it_before_its_timeout(context):
+    """A delivery notifies only while a thread waits: one that comes during the wait must
+    still end it, long before the spin's timeout."""
+    talker, listener = node(context, 'talker'), node(context, 'listener')
+    got = []
+    listener.create_subscription(String, '/wake', lambda m: got.append(m.data), 10)
+    pub = talker.create_publisher(String, '/wake', 10)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(listener)
+    spinner = threading.Thread(target=lambda: executor.spin_once(timeout_sec=600.0),
+                               daemon=True)
+    spinner.start()
+    deadline = time.monotonic() + 30.0
+    while context._waiters == 0 and time.monotonic() < deadline:
+        time.sleep(0.001)  # until the spin waits
+    assert context._waiters == 1
+    pub.publish(String(data='now'))
+    spinner.join(timeout=30.0)
+    assert not spinner.is_alive() and got == ['now']
+
+
+def test_executors_on_one_context_take_only_their_nodes_messages(context):
+    talker = node(context, 'talker')
+    left, right = node(context, 'left'), node(context, 'right')
+    got = []
+    for listener in (left, right):
+        name = listener.get_name()
+        listener.create_subscription(String, '/both', lambda m, n=name: got.append((n, m.data)),
+                                     10)
+    pub = talker.create_publisher(String, '/both', 10)
+    left_executor = SingleThreadedExecutor(context=context)
+    left_executor.add_node(left)
+    right_executor = SingleThreadedExecutor(context=context)
+    right_executor.add_node(right)
+    for data in ('a', 'b'):
+        pub.publish(String(data=data))
+    for _ in range(2):
+        right_executor.spin_once(timeout_sec=0)
+    assert got == [('right', 'a'), ('right', 'b')]  # past the left node's queued messages
+    right_executor.spin_once(timeout_sec=0)
+    assert len(got) == 2
+    drain(left_executor)
+    assert got[2:] == [('left', 'a'), ('left', 'b')]
+
+
+def test_messages_of_a_destroyed_subscription_or_removed_node_are_not_run(context):
+    talker, listener = node(context, 'talker'), node(context, 'listener')
+    got = []
+    sub = listener.create_subscription(String, '/gone', lambda m: got.append(m.data), 10)
+    listener.create_subscription(String, '/kept', lambda m: got.append(m.data), 10)
+    gone = talker.create_publisher(String, '/gone', 10)
+    kept = talker.create_publisher(String, '/kept', 10)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(listener)
+    gone.publish(String(data='dropped'))
+    kept.publish(String(data='kept'))
+    listener.destroy_subscription(sub)
+    drain(executor)
+    assert got == ['kept']
+    executor.remove_node(listener)
+    kept.publish(String(data='after removal'))
+    executor.spin_once(timeout_sec=0)
+    assert got == ['kept'] and len(context.ready) == 1
+
+
+def test_each_form_of_a_message_is_made_once_per_publish(context):
+    """Raw subscriptions share one serialization of an object, the others one message
+    deserialized from published bytes."""
+    talker, listener = node(context, 'talker'), node(context, 'listener')
+    raw, objects = [], []
+    for _ in range(2):
+        listener.create_subscription(String, '/forms', raw.append, 10, raw=True)
+        listener.create_subscription(String, '/forms', objects.append, 10)
+    pub = talker.create_publisher(String, '/forms', 10)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(listener)
+    sent = String(data='once')
+    pub.publish(sent)
+    drain(executor)
+    assert raw[0] is raw[1] and raw[0] == messages.serialize(sent)
+    assert objects == [sent, sent] and objects[0] is sent
+    data = messages.serialize(String(data='bytes'))
+    pub.publish(data)
+    drain(executor)
+    assert raw[2] is data and raw[3] is data
+    assert objects[2] is objects[3] and objects[2].data == 'bytes'

@@ -149,6 +149,55 @@ def test_a_timer_made_from_another_thread_wakes_a_waiting_spin(context):
     assert fired.is_set()
 
 
+def test_a_timer_made_from_a_callback_fires(context):
+    """The executor has scanned a far timer: one made inside a subscription's callback must
+    still be seen."""
+    node = rclpy.create_node('maker', context=context)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(node)
+    node.create_timer(3600.0, lambda: None)
+    executor.spin_once(timeout_sec=0)  # the executor has seen its timers
+    fired = []
+    String = messages.get_message('std_msgs/msg/String')
+    node.create_subscription(
+        String, '/make', lambda _m: node.create_timer(0.001, lambda: fired.append(True)), 10)
+    node.create_publisher(String, '/make', 10).publish(String())
+    executor.spin_once(timeout_sec=0)  # runs the callback
+    deadline = time.monotonic() + 30.0
+    while not fired and time.monotonic() < deadline:
+        executor.spin_once(timeout_sec=1.0)
+    assert fired
+
+
+def test_a_sim_time_timer_fires_when_its_clock_is_set_directly(context):
+    """A clock on /clock reads the same until it is set: the executor then looks again,
+    whether it is set by a /clock message or by set_ros_time_override, or switched to it."""
+    node = rclpy.create_node(
+        'controller', context=context,
+        parameter_overrides=[rclpy.parameter.Parameter('use_sim_time', value=True)])
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(node)
+    fired = []
+    node.create_timer(1.0, lambda: fired.append(node.get_clock().now().nanoseconds))
+    executor.spin_once(timeout_sec=0)  # scanned at sim time 0: due at 1 s
+    node.get_clock().set_ros_time_override(Time(seconds=0.5, clock_type=ClockType.ROS_TIME))
+    executor.spin_once(timeout_sec=0)
+    node.get_clock().set_ros_time_override(Time(seconds=1.0, clock_type=ClockType.ROS_TIME))
+    executor.spin_once(timeout_sec=0)
+    assert fired == [int(1e9)]
+    wall = rclpy.create_node('wall', context=context)
+    executor.add_node(wall)
+    wall_fired = []
+    wall.create_timer(3600.0, lambda: wall_fired.append(True))
+    executor.spin_once(timeout_sec=0)  # scanned on the wall clock: due in an hour
+    clock = wall.get_clock()
+    clock._set_ros_time_is_active(True)  # at once 2 h ahead of the wall clock
+    clock.set_ros_time_override(Time(nanoseconds=time.time_ns() + int(7200e9),
+                                     clock_type=ClockType.ROS_TIME))
+    executor.spin_once(timeout_sec=0)
+    assert wall_fired == [True]
+
+
 def test_use_sim_time_can_be_switched_off(context):
     node = rclpy.create_node('n', context=context)
     node.set_parameters([rclpy.parameter.Parameter('use_sim_time', value=True)])

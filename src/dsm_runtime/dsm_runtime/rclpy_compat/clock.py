@@ -79,6 +79,8 @@ class Clock:
         self._clock_type = clock_type
         self._jump_handles: list[JumpHandle] = []
         self._changed = threading.Condition()
+        # counts changes of what the clock reads (a ROS clock's source or its override)
+        self._version = 0
 
     @property
     def clock_type(self) -> ClockType:
@@ -95,6 +97,12 @@ class Clock:
         if self._clock_type == ClockType.STEADY_TIME:
             return _time.monotonic_ns()
         return _time.time_ns()
+
+    def _reader(self) -> Callable[[], int] | None:
+        """The function that reads ``_now_ns`` until ``_version`` changes; None while the
+        clock stands still until then (ROS time set from /clock)."""
+        return _time.monotonic_ns if self._clock_type == ClockType.STEADY_TIME else \
+            _time.time_ns
 
     def now(self) -> Time:
         return Time(nanoseconds=self._now_ns(), clock_type=self._clock_type)
@@ -145,6 +153,9 @@ class ROSClock(Clock):
     def _now_ns(self) -> int:
         return self._override_ns if self._active else _time.time_ns()
 
+    def _reader(self) -> Callable[[], int] | None:
+        return None if self._active else _time.time_ns
+
     def _set_ros_time_is_active(self, enabled: bool) -> None:
         if bool(enabled) != self._active:
             change = ClockChange.ROS_TIME_ACTIVATED if enabled else \
@@ -169,6 +180,7 @@ class ROSClock(Clock):
                 handle.pre_callback()
         with self._changed:
             self._active, self._override_ns = active, override_ns
+            self._version += 1
             self._changed.notify_all()
         if fired:
             jump = TimeJump(change, Duration(nanoseconds=delta))

@@ -2,7 +2,8 @@
 
 Deliveries from the transport (possibly from other threads) are appended to the pending
 queue of their subscription and announced in the context's ready queue, in arrival order;
-executors take them from there, inside spin.
+executors take them from there, inside spin. A delivery wakes waiting executors only when one
+waits: an executor that runs a ready callback at once needs no wake-up.
 """
 
 from __future__ import annotations
@@ -62,8 +63,13 @@ class Context:
         self._domain_id = 0
         self.arguments = RosArguments()
         self.transport: Transport | None = None
-        self.wake = threading.Condition(threading.RLock())
+        # guards ready, the subscriptions' pending queues and the executors' timer deadlines
+        self.ready_lock = threading.RLock()
+        self.wake = threading.Condition(self.ready_lock)
         self.ready: deque[object] = deque()
+        # threads in wait(), counted under ready_lock: a notify finds them all, since a waiter
+        # holds the lock from its last look at the queues until the wait releases it
+        self._waiters = 0
         self._transport_waits = False  # the transport delivers only from wait_for_data
         self._transport_waiter = False  # a thread is in wait_for_data
         self.nodes: list[object] = []
@@ -112,28 +118,33 @@ class Context:
 
     def notify(self) -> None:
         """Wake every thread waiting for work (``wait``)."""
-        with self.wake:
-            self.wake.notify_all()
-            if self._transport_waiter:
-                self.transport.interrupt()
+        with self.ready_lock:
+            if self._waiters:
+                self.wake.notify_all()
+                if self._transport_waiter:
+                    self.transport.interrupt()
 
     def wait(self, timeout: float | None) -> None:
         """Wait, holding ``wake``, for ``notify`` or at most ``timeout`` s (None: without
         limit; in the transport at most TRANSPORT_WAIT_S). One thread at a time waits in the
         transport when it delivers data only then (DDS: a waitset on the readers), and
         delivers what has arrived; the others wait for its ``deliver`` to notify them."""
-        if not self._transport_waits or self._transport_waiter or self.transport is None:
-            self.wake.wait(timeout)
-            return
-        self._transport_waiter = True
-        state = self.wake._release_save()  # as Condition.wait: the lock, however deep
-        slice_s = TRANSPORT_WAIT_S if timeout is None else min(max(timeout, 0.0),
-                                                                TRANSPORT_WAIT_S)
+        self._waiters += 1
         try:
-            self.transport.wait_for_data(round(slice_s * 1e9))
+            if not self._transport_waits or self._transport_waiter or self.transport is None:
+                self.wake.wait(timeout)
+                return
+            self._transport_waiter = True
+            state = self.wake._release_save()  # as Condition.wait: the lock, however deep
+            slice_s = TRANSPORT_WAIT_S if timeout is None else min(max(timeout, 0.0),
+                                                                    TRANSPORT_WAIT_S)
+            try:
+                self.transport.wait_for_data(round(slice_s * 1e9))
+            finally:
+                self.wake._acquire_restore(state)
+                self._transport_waiter = False
         finally:
-            self.wake._acquire_restore(state)
-            self._transport_waiter = False
+            self._waiters -= 1  # the lock is held again here
 
     def _finalize(self) -> None:
         with self._lock:
@@ -180,12 +191,14 @@ class Context:
     def deliver(self, subscription: object, msg: object) -> None:
         """Queue one message for a subscription and wake the executors (any thread)."""
         pending = subscription.pending
-        with self.wake:
-            full = pending.maxlen is not None and len(pending) == pending.maxlen
-            pending.append(msg)
-            if not full:
+        with self.ready_lock:
+            # a ready entry per pending message: a full keep-last queue drops its oldest
+            # message, whose entry the new one takes over
+            if len(pending) != pending.maxlen:
                 self.ready.append(subscription)
-            self.notify()
+            pending.append(msg)
+            if self._waiters:
+                self.notify()
 
 
 _DEFAULT: list[Context] = []

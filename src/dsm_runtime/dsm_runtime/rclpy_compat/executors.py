@@ -6,8 +6,14 @@ message moves the clock past their next call time.
 
 Between callbacks the executor keeps, for each clock that drives one of its timers, the
 earliest next call and the time the clock read then: while no clock has reached its earliest
-call (or gone back), no timer can be due and the timers are not looked at one by one. A timer
-made, reset or given a new period wakes the executor, which forgets these deadlines.
+call (or gone back), no timer can be due and the timers are not looked at one by one. A clock
+on /clock reads the same until it is set, which counts up its version: it is not read, its
+version is compared. A timer made, reset or given a new period wakes the executor, which
+forgets these deadlines.
+
+The context's lock guards the ready queue, the subscriptions' pending queues and these
+deadlines; a delivery notifies only when a thread waits, so a callback ready at once costs one
+lock round trip, a read of each running timer clock and no wake-up.
 """
 
 from __future__ import annotations
@@ -16,9 +22,11 @@ import inspect
 import time as _time
 from collections.abc import Callable, Coroutine
 
-from .clock import follows_ros_time
+from .clock import Clock
 from .context import Context, get_default_context
+from .subscription import Subscription
 from .task import Future, Task
+from .timer import Timer
 
 __all__ = ['ConditionReachedException', 'Executor', 'ExternalShutdownException',
            'MultiThreadedExecutor', 'ShutdownException', 'SingleThreadedExecutor',
@@ -41,16 +49,31 @@ class ConditionReachedException(Exception):  # noqa: N818 (rclpy's name)
     """Future has been completed."""
 
 
+def _skip() -> None:
+    """Nothing to run: the message was dropped (queue depth) or its subscription destroyed."""
+
+
+# a callback to run and its arguments (a message's subscription and the message, or nothing)
+_Work = tuple[Callable[..., object], tuple[object, ...]]
+_SKIP: _Work = (_skip, ())
+_WITH_INFO = Subscription.CallbackType.WithMessageInfo
+
+
 class Executor:
     """Holds nodes and runs their callbacks within spin."""
 
     def __init__(self, *, context: Context | None = None) -> None:
         self._context = get_default_context() if context is None else context
         self._nodes: list[object] = []
+        # id() of every node in _nodes (which keeps them alive, so no other object has one of
+        # these ids): a membership test per message that neither walks the list nor hashes
+        self._node_ids: set[int] = set()
         self._tasks: list[Task] = []
         self._is_shutdown = False
-        # (clock, earliest next call, the clock's reading then) of the last scan of the timers
-        self._deadlines: list[tuple[object, int, int]] | None = None
+        # per clock of the last scan of the timers: (clock, its _version then, its _reader(),
+        # earliest next call, its reading then); None: scan again
+        self._deadlines: list[tuple[Clock, int, Callable[[], int] | None, int, int]] | None = \
+            None
 
     @property
     def context(self) -> Context:
@@ -64,6 +87,7 @@ class Executor:
         if node in self._nodes:
             return False
         self._nodes.append(node)
+        self._node_ids.add(id(node))
         node.executor = self
         self.wake()
         return True
@@ -72,6 +96,7 @@ class Executor:
         """Stop managing this node's callbacks."""
         if node in self._nodes:
             self._nodes.remove(node)
+            self._node_ids.discard(id(node))
             self.wake()
 
     def get_nodes(self) -> list[object]:
@@ -79,7 +104,7 @@ class Executor:
 
     def wake(self) -> None:
         """Wake the executor from waiting (and look at every timer again)."""
-        with self._context.wake:  # the lock the timers are scanned under
+        with self._context.ready_lock:  # the lock the timers are scanned under
             self._deadlines = None
             self._context.notify()
 
@@ -123,68 +148,69 @@ class Executor:
         """Wait for one ready callback (up to ``timeout_sec``; None = forever) and run it."""
         work = self._wait_for_ready(timeout_sec)
         if work is not None:
-            work()
+            callback, args = work
+            callback(*args)
 
     def spin_once_until_future_complete(self, future: Future,
                                         timeout_sec: float | None = None) -> None:
         future.add_done_callback(lambda _f: self.wake())
         self.spin_once(timeout_sec)
 
-    def _take_message(self) -> Callable[[], None] | None:
+    def _take_message(self) -> _Work | None:
+        """The oldest queued message of this executor's nodes, to run; an entry of a destroyed
+        subscription is dropped on the way (whichever executor meets it)."""
         ready = self._context.ready
-        nodes = self._nodes
+        node_ids = self._node_ids
         for index, subscription in enumerate(ready):
-            if subscription.node in nodes or not subscription.alive:
-                del ready[index]
+            if id(subscription.node) in node_ids or not subscription.alive:
+                del ready[index]  # at index 0 (the usual case) a popleft
                 if not subscription.pending or not subscription.alive:
-                    return _skip
-                msg = subscription.pending.popleft()
-                return lambda: self._run_subscription(subscription, msg)
+                    return _SKIP
+                return self._run_subscription, (subscription, subscription.pending.popleft())
         return None
 
-    def _run_subscription(self, subscription: object, msg: object) -> None:
-        if subscription.with_info:
+    def _run_subscription(self, subscription: Subscription, msg: object) -> None:
+        if subscription.callback_type is _WITH_INFO:
             msg, received_ns = msg
             result = subscription.callback(msg, subscription.message_info(received_ns))
         else:
             result = subscription.callback(msg)
-        if inspect.iscoroutine(result):
+        if result is not None and inspect.iscoroutine(result):
             self._tasks.append(Task(result, executor=self))
 
-    def _due_timer(self) -> tuple[object | None, float | None]:
-        """A timer to run now, or None and the wall seconds until the next one may be due."""
-        while True:
-            if self._deadlines is None:
-                timer = self._scan_timers()
-                if timer is not None:
-                    return timer, 0.0
-            wait: float | None = None
-            for clock, due, seen in self._deadlines:
-                now = clock._now_ns()
-                if not seen <= now < due:  # a timer may be due, or the clock went back
-                    self._deadlines = None
-                    break
-                if not follows_ros_time(clock):
-                    seconds = (due - now) / 1e9
-                    wait = seconds if wait is None else min(wait, seconds)
-            else:
-                return None, wait
+    def _timer_may_be_due(self) -> bool:
+        """Has a clock of the last scan changed (a ROS clock: its source or its /clock time),
+        reached its earliest next call or gone back?"""
+        for clock, version, read, due, seen in self._deadlines:
+            if clock._version != version or (read is not None and not seen <= read() < due):
+                return True
+        return False
 
-    def _scan_timers(self) -> object | None:
+    def _timer_wait(self) -> float | None:
+        """Wall seconds until a timer on a running clock may be due (None: no such timer; a
+        clock on /clock moves with a delivery, which wakes the executor)."""
+        waits = [(due - read()) / 1e9 for _clock, _version, read, due, _seen
+                 in self._deadlines or () if read is not None]
+        return min(waits) if waits else None
+
+    def _scan_timers(self) -> Timer | None:
         """A timer due now, else None and the deadlines of the timers' clocks kept."""
-        earliest: dict[object, tuple[int, int]] = {}
+        earliest: dict[Clock, tuple[int, int, int]] = {}
         for node in self._nodes:
             for timer in node.timers:
+                clock = timer.clock
+                version = clock._version  # before the reading: a change after it shows
                 remaining = timer.ready_in_ns()
                 if remaining is None:
                     continue
                 if remaining <= 0:
                     self._deadlines = None  # it runs now: its next call moves
                     return timer
-                now = timer.clock._now_ns()
-                due, _ = earliest.get(timer.clock, (now + remaining, now))
-                earliest[timer.clock] = (min(due, now + remaining), now)
-        self._deadlines = [(clock, due, seen) for clock, (due, seen) in earliest.items()]
+                now = clock._now_ns()
+                first_version, due, _ = earliest.get(clock, (version, now + remaining, now))
+                earliest[clock] = (first_version, min(due, now + remaining), now)
+        self._deadlines = [(clock, version, clock._reader(), due, seen)
+                           for clock, (version, due, seen) in earliest.items()]
         return None
 
     def _take_task(self) -> Task | None:
@@ -194,28 +220,31 @@ class Executor:
                 return task
         return None
 
-    def _wait_for_ready(self, timeout_sec: float | None) -> Callable[[], None] | None:
+    def _wait_for_ready(self, timeout_sec: float | None) -> _Work | None:
         context = self._context
         if self._is_shutdown:
             return None
         if not context.ok():
             raise ExternalShutdownException()
-        end = None if timeout_sec is None or timeout_sec < 0 else \
-            _time.monotonic() + timeout_sec
+        timed = timeout_sec is not None and timeout_sec >= 0
+        end: float | None = None  # set at the first look that finds nothing to run
         looked = False  # at data a transport delivers only on a wait
-        with context.wake:
+        with context.ready_lock:
             while True:
-                timer, timer_wait = self._due_timer()
-                if timer is not None:
-                    return timer.run
+                if self._deadlines is None or self._timer_may_be_due():
+                    timer = self._scan_timers()
+                    if timer is not None:
+                        return timer.run, ()
                 work = self._take_message()
                 if work is not None:
                     return work
                 task = self._take_task()
                 if task is not None:
-                    return task
-                wait = timer_wait
-                if end is not None:
+                    return task, ()
+                wait = self._timer_wait()
+                if timed:
+                    if end is None:
+                        end = _time.monotonic() + timeout_sec
                     remaining = end - _time.monotonic()
                     if remaining <= 0:
                         if looked:
@@ -228,10 +257,6 @@ class Executor:
                     return None
                 if not context.ok():
                     raise ExternalShutdownException()
-
-
-def _skip() -> None:
-    """Nothing to run: the message was dropped (queue depth) or its subscription destroyed."""
 
 
 class SingleThreadedExecutor(Executor):

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import time
 import warnings
 from collections.abc import Callable, Iterator
@@ -190,8 +191,7 @@ class Node:
             def enqueue(msg: object) -> None:
                 deliver(subscription, (msg, time.time_ns()))
         else:
-            def enqueue(msg: object) -> None:
-                deliver(subscription, msg)
+            enqueue = functools.partial(deliver, subscription)  # no Python frame per message
 
         # registered before the endpoint exists: transient-local history may arrive at once
         self._subscriptions.append(subscription)

@@ -5,7 +5,9 @@ requested one (a best-effort publisher does not match a reliable subscription) a
 durability at least the requested one (a volatile publisher does not match a
 transient-local subscription). Transient-local publishers keep their last ``depth``
 messages and hand them to subscriptions that join later. Delivery order is publish order.
-Subscribers receive the published object itself (no copy): they must not modify it.
+Subscribers receive the published object itself (no copy): they must not modify it. A message
+published as an object is serialized once for all raw subscriptions, one published as CDR
+bytes deserialized once for all the others.
 """
 
 from __future__ import annotations
@@ -25,6 +27,8 @@ from dsm_runtime.rclpy_compat.qos import (
 from .base import PublisherEndpoint, SubscriptionEndpoint, Transport
 
 __all__ = ['InProcessTransport']
+
+_SERIALIZED = (bytes, bytearray, memoryview)
 
 
 def qos_compatible(offered: QoSProfile, requested: QoSProfile) -> bool:
@@ -53,8 +57,17 @@ class _Publisher(PublisherEndpoint):
         if self.history is not None:
             with self.bus.lock:
                 self.history.append(msg)
+        # each form made at most once, when the first target that takes it comes
+        serialized, instance = (msg, None) if isinstance(msg, _SERIALIZED) else (None, msg)
         for target in self.targets:
-            target.receive(msg, self.type_name)
+            if target.raw:
+                if serialized is None:
+                    serialized = messages.serialize(instance)
+                target.deliver(serialized)
+            else:
+                if instance is None:
+                    instance = messages.deserialize(bytes(serialized), self.type_name)
+                target.deliver(instance)
 
     def subscription_count(self) -> int:
         return len(self.targets)
@@ -77,10 +90,11 @@ class _Subscription(SubscriptionEndpoint):
         self.alive = True
 
     def receive(self, msg: object, type_name: str) -> None:
+        """Deliver one message in the form this subscription takes (a publisher's history)."""
         if self.raw:
-            if not isinstance(msg, (bytes, bytearray, memoryview)):
+            if not isinstance(msg, _SERIALIZED):
                 msg = messages.serialize(msg)
-        elif isinstance(msg, (bytes, bytearray, memoryview)):
+        elif isinstance(msg, _SERIALIZED):
             msg = messages.deserialize(bytes(msg), type_name)
         self.deliver(msg)
 
