@@ -26,7 +26,7 @@ from dsm_sim.riser import RiserOutputs, RiserParams, RiserSystem
 from dsm_sim.riser.statics import Memo
 from dsm_sim.sediment import SedimentParams
 from dsm_sim.validation import ParameterError, finite, positive
-from dsm_sim.vehicle import TrackedVehicle, VehicleOutputs
+from dsm_sim.vehicle import TrackedVehicle, TrackOutputs
 from dsm_sim.vehicle_params import VehicleParams
 from dsm_sim.vessel import Vessel, VesselParams
 from dsm_sim.vessel_motion import WaveFrequencyMotion, body_rates
@@ -99,7 +99,7 @@ class SystemSnapshot(RiserSnapshot):
     vehicle_rpy: tuple[float, float, float]
     vehicle_velocity_body: np.ndarray  # (u, v, 0), m/s
     vehicle_yaw_rate: float
-    vehicle: VehicleOutputs
+    tracks: tuple[TrackOutputs, TrackOutputs]  # left, right
 
 
 def _whole_steps(span: float, dt: float) -> int:
@@ -250,7 +250,7 @@ class MiningSystem:
             vehicle_rpy=(roll, pitch, yaw),
             vehicle_velocity_body=self.vehicle.velocity_body,
             vehicle_yaw_rate=self.vehicle.yaw_rate,
-            vehicle=self.vehicle.outputs(),
+            tracks=self.vehicle.track_outputs(),
         )
 
 

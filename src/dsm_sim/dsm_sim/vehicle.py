@@ -281,18 +281,27 @@ class TrackedVehicle:
         cy, sy = math.cos(st.yaw), math.sin(st.yaw)
         return np.array([cy * vx - sy * vy, sy * vx + cy * vy, 0.0])
 
-    def outputs(self) -> VehicleOutputs:
-        """Per-track and total forces of the last step (of the initial settling before any)."""
-        st = self.state
-        n_el = self._n
+    def track_outputs(self) -> tuple[TrackOutputs, TrackOutputs]:
+        """The left and the right track's outputs of the last step (those of ``outputs``
+        without the vehicle's totals and element arrays)."""
+        area, _, (res_l, res_r, _, _) = self._last_step_loads()
+        return self._tracks(area, res_l, res_r)
+
+    def _last_step_loads(self) -> tuple[float, tuple[float, ...], tuple[float, float, float,
+                                                                        float]]:
+        """Contact area per element, the force totals and the compaction terms (left and
+        right resistance, their moments) of the last step."""
         if self.compiled:
             s = self._scalars
-            area = float(s[vk.AREA])
-            forces = tuple(s[vk.FORCES:vk.COMPACTION].tolist())
             res_l, res_r, comp_l, comp_r = s[vk.COMPACTION:vk.COMPACTION + 4].tolist()
-        else:
-            area, forces = self._area, self._forces
-            res_l, res_r, comp_l, comp_r = self._compaction
+            return (float(s[vk.AREA]), tuple(s[vk.FORCES:vk.COMPACTION].tolist()),
+                    (res_l, res_r, comp_l, comp_r))
+        return self._area, self._forces, tuple(self._compaction)
+
+    def _tracks(self, area: float, res_l: float, res_r: float
+                ) -> tuple[TrackOutputs, TrackOutputs]:
+        st = self.state
+        n_el = self._n
         normal = self._pressure * area
         long_f, lat_f = self._shear[0], self._shear[1]
         ground = (st.u - st.r * self._half_gauge, st.u + st.r * self._half_gauge)
@@ -309,10 +318,19 @@ class TrackedVehicle:
                 mean_sinkage=sums[0][k] / n_el, traction=sums[1][k], lateral_force=sums[2][k],
                 normal_force=sums[3][k], compaction_resistance=(res_l, res_r)[k],
             ))
+        return tracks[0], tracks[1]
+
+    def outputs(self) -> VehicleOutputs:
+        """Per-track and total forces of the last step (of the initial settling before any)."""
+        st = self.state
+        area, forces, (res_l, res_r, comp_l, comp_r) = self._last_step_loads()
+        left, right = self._tracks(area, res_l, res_r)
+        normal = self._pressure * area
+        long_f, lat_f = self._shear[0], self._shear[1]
         (soil_x, soil_y, soil_n, comp_n, fluid_x, fluid_y, fluid_n,
          tow_x, tow_y, tow_z, tow_n) = forces
         return VehicleOutputs(
-            left=tracks[0], right=tracks[1],
+            left=left, right=right,
             soil_force=np.array([soil_x + comp_l + comp_r, soil_y, float(np.sum(normal))]),
             soil_yaw_moment=soil_n + comp_n,
             fluid_force=np.array([fluid_x, fluid_y, 0.0]), fluid_yaw_torque=fluid_n,

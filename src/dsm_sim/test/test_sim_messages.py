@@ -44,7 +44,7 @@ def _snapshot() -> SimpleNamespace:
         vessel_angular_velocity=RNG.normal(size=3), vessel_reference=RNG.normal(size=3),
         sea_elevation=0.75, vehicle_position=RNG.normal(size=3), vehicle_rpy=(0.01, 0.04, -1.2),
         vehicle_velocity_body=np.array([0.5, -0.05, 0.0]), vehicle_yaw_rate=0.015,
-        vehicle=SimpleNamespace(left=_track(1.0), right=_track(2.0)))
+        tracks=(_track(1.0), _track(2.0)))
 
 
 @pytest.fixture(scope='module')

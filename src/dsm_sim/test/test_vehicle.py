@@ -256,3 +256,13 @@ def test_config_file_holds_the_library_defaults():
     section = yaml.safe_load(config.read_text())["sim"]["ros__parameters"]
     assert VehicleParams.from_dict({"vehicle": section["vehicle"]}) == VehicleParams()
     assert SedimentParams.from_dict({"sediment": section["sediment"]}) == SedimentParams()
+
+
+@pytest.mark.parametrize('compiled', [True, False])
+def test_track_outputs_are_those_of_outputs(compiled):
+    vehicle = TrackedVehicle(VehicleParams(), SedimentParams(), compiled=compiled)
+    vehicle.set_track_command(0.6, 0.4)
+    drive(vehicle, 2.0)
+    out = vehicle.outputs()
+    assert vehicle.track_outputs() == (out.left, out.right)
+    assert out.left.traction != out.right.traction  # a turn: two different tracks

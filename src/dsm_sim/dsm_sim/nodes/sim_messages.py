@@ -86,7 +86,7 @@ def vehicle_odometry(s: SystemSnapshot, stamp: Any) -> Any:
 
 def track_slip(s: SystemSnapshot, stamp: Any) -> Any:
     msg = _header(TrackSlip(), stamp, BASE_LINK)
-    left, right = s.vehicle.left, s.vehicle.right
+    left, right = s.tracks
     msg.left_slip, msg.right_slip = float(left.slip), float(right.slip)
     msg.left_track_speed, msg.right_track_speed = float(left.track_speed), float(right.track_speed)
     msg.left_ground_speed = float(left.ground_speed)
