@@ -29,6 +29,7 @@ MODULES = {
     'yaml': ('PyYAML', 'python3-yaml'),
     'matplotlib': ('matplotlib', 'python3-matplotlib'),
     'zstandard': ('zstandard', 'python3-zstandard'),
+    'lz4': ('lz4', 'python3-lz4'),
     'joblib': ('joblib', 'python3-joblib'),
     'rosbags': ('rosbags', 'python3-rosbags-pip'),  # rosdep/dsm.yaml
     'mcap': ('mcap', 'python3-mcap-pip'),

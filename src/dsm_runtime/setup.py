@@ -20,6 +20,7 @@ setup(
         'rosbags>=0.10.9,<0.12',
         'mcap>=1.2,<2',
         'zstandard>=0.22,<1',
+        'lz4>=4,<5',
         'cyclonedds>=0.10.5,<12',
         'joblib>=1.3,<2',
     ],

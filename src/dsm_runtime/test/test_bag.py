@@ -15,6 +15,7 @@ from pathlib import Path
 import pytest
 import yaml
 from mcap.reader import make_reader
+from mcap.writer import Writer as McapWriter
 from rosbags.rosbag2 import Reader as RosbagsReader
 from rosbags.rosbag2.metadata import parse_qos
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
@@ -178,6 +179,56 @@ def test_bag_reader_reports_what_was_written(tmp_path: Path) -> None:
     assert reader.custom_data == {'a': 'b'}
     assert list(reader.messages()) == written
     assert list(reader.messages(['/chatter'])) == [w for w in written if w[0] == '/chatter']
+
+
+def _shuffled_bag(path: Path, compression: str) -> None:
+    """Small chunks whose log times overlap (each message up to 30 steps early or late) and
+    tie (two messages a step), as a bag recorded from several clocks can have them."""
+    rng = random.Random(3)
+    with BagWriter(path, compression=compression, chunk_size=2048) as writer:
+        handles = {topic: writer.add_topic(topic, type_name)
+                   for topic, (type_name, _) in MAKERS.items()}
+        topics = list(MAKERS)
+        for i in range(600):
+            topic = topics[i % len(topics)]
+            stamp = 1_000 * (30 + i // 2 + rng.randint(-30, 30))
+            writer.write(handles[topic], stamp, messages.serialize(MAKERS[topic][1](rng, i)))
+
+
+def _mcap_order(mcap: Path, topics: list[str] | None) -> list[tuple[str, str, int, bytes]]:
+    with mcap.open('rb') as stream:
+        return [(c.topic, s.name, m.log_time, m.data)
+                for s, c, m in make_reader(stream).iter_messages(topics=topics)]
+
+
+@pytest.mark.parametrize('compression', ['zstd', 'lz4', 'none'])
+def test_messages_come_in_the_log_time_order_mcap_gives(tmp_path: Path,
+                                                       compression: str) -> None:
+    bag = tmp_path / 'bag'
+    _shuffled_bag(bag, compression)
+    reader = BagReader(bag)
+    for topics in (None, ['/chatter', '/clock'], ['/nowhere']):
+        got = list(reader.messages(topics))
+        assert got == _mcap_order(bag / 'bag_0.mcap', topics)
+    stamps = [stamp for _, _, stamp, _ in reader.messages()]
+    assert len(stamps) == 600 and stamps == sorted(stamps) and len(set(stamps)) < 600
+
+
+def test_unchunked_mcap_is_read_in_log_time_order(tmp_path: Path) -> None:
+    mcap = tmp_path / 'plain.mcap'
+    data = [messages.serialize(messages.get_message(STRING)(data=str(i))) for i in range(5)]
+    with mcap.open('wb') as stream:
+        writer = McapWriter(stream, use_chunking=False)
+        writer.start(profile='ros2')
+        schema = writer.register_schema(STRING, 'ros2msg',
+                                        messages.message_definition(STRING).encode())
+        channel = writer.register_channel('/chatter', 'cdr', schema)
+        for stamp, payload in zip((30, 10, 40, 10, 20), data, strict=True):
+            writer.add_message(channel, stamp, payload, stamp)
+        writer.finish()
+    got = list(BagReader(mcap).messages())
+    assert [(stamp, payload) for _, _, stamp, payload in got] == [
+        (10, data[1]), (10, data[3]), (20, data[4]), (30, data[0]), (40, data[2])]
 
 
 def test_offered_qos_yaml_parses_like_rosbags() -> None:

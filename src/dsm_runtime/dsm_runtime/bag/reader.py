@@ -1,15 +1,20 @@
 """BagReader: topics, counts, times, custom data and messages of a rosbag2 MCAP bag.
 
-A finalised MCAP file is read through its summary (statistics, chunk indexes). A file whose
-recording process died before finalising (no footer or summary) is read sequentially up to
-the last complete chunk, and a warning says so; a bag directory without metadata.yaml is
-read from its .mcap files alone.
+A finalised MCAP file is read through its summary (statistics, chunk indexes): its chunks are
+decompressed and split into records here, in one loop over the bytes, the messages of the
+topics asked for merged into log-time order (mcap's reader does the same through a record
+object and a heap entry per message, several times slower). A file whose recording process
+died before finalising (no footer or summary) is read sequentially up to the last complete
+chunk, and a warning says so; a bag directory without metadata.yaml is read from its .mcap
+files alone.
 """
 
 from __future__ import annotations
 
+import bisect
 import os
 import struct
+import zlib
 from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -18,7 +23,7 @@ from typing import IO, Any
 import zstandard
 from mcap.exceptions import McapError
 from mcap.reader import SeekingReader
-from mcap.records import Channel, Message, Metadata, Schema
+from mcap.records import Channel, ChunkIndex, Message, Metadata, Schema
 from mcap.stream_reader import StreamReader
 
 from .errors import BagError
@@ -29,6 +34,19 @@ MCAP_MAGIC = b'\x89MCAP0\r\n'
 # What a file cut off mid-record raises inside the mcap library.
 _TRUNCATION_ERRORS = (McapError, EOFError, ValueError, struct.error, RuntimeError,
                       zstandard.ZstdError, KeyError)
+_CHUNK_OPCODE = 0x06
+_MESSAGE_OPCODE = 0x05
+# A record's opcode and content length; a chunk's fixed fields up to its compression name;
+# a message's channel id, sequence and log time (its publish time and data follow).
+_RECORD_HEAD = struct.Struct('<BQ')
+_CHUNK_HEAD = struct.Struct('<BQQQQII')
+_MESSAGE_HEAD = struct.Struct('<HIQ')
+_MESSAGE_DATA_OFFSET = _RECORD_HEAD.size + 22
+_U64 = struct.Struct('<Q')
+
+# (log time, chunk offset, record offset in the chunk, topic, type name, data): the first
+# three are mcap's log-time order, ties broken by the position in the file.
+_Pending = tuple[int, int, int, str, str, bytes]
 
 
 @dataclass
@@ -56,6 +74,7 @@ class _FileScan:
     start_ns: int
     end_ns: int
     rosbag2_metadata: str | None
+    chunk_indexes: list[ChunkIndex] = field(default_factory=list)
 
 
 def _check_magic(path: Path, stream: IO[bytes]) -> None:
@@ -93,7 +112,8 @@ def _scan_summary(path: Path, stream: IO[bytes]) -> _FileScan | None:
                      channels=dict(summary.channels),
                      counts=dict(stats.channel_message_counts),
                      start_ns=stats.message_start_time, end_ns=stats.message_end_time,
-                     rosbag2_metadata=rosbag2_metadata)
+                     rosbag2_metadata=rosbag2_metadata,
+                     chunk_indexes=list(summary.chunk_indexes))
 
 
 def _sequential_records(stream: IO[bytes]) -> Iterator[object]:
@@ -316,6 +336,40 @@ class BagReader:
     @staticmethod
     def _indexed_messages(scan: _FileScan, stream: IO[bytes], wanted: set[str] | None
                           ) -> Iterator[tuple[str, str, int, bytes]]:
+        if not scan.chunk_indexes:  # a finalised file without chunks: mcap reads it whole
+            yield from BagReader._unchunked_messages(scan, stream, wanted)
+            return
+        channels: dict[int, tuple[str, str] | None] = {}
+        for channel_id, channel in scan.channels.items():
+            schema = scan.schemas.get(channel.schema_id)
+            keep = wanted is None or channel.topic in wanted
+            channels[channel_id] = (channel.topic, schema.name if schema else '') if keep else None
+        chunks = sorted((index for index in scan.chunk_indexes
+                         if _may_hold(index, channels)),
+                        key=lambda index: (index.message_start_time, index.chunk_start_offset))
+        pending: list[_Pending] = []
+        for index in chunks:
+            # what is older than this chunk's first message can be given out
+            ready = bisect.bisect_left(pending, (index.message_start_time,
+                                                 index.chunk_start_offset))
+            for item in pending[:ready]:
+                yield item[3], item[4], item[0], item[5]
+            try:
+                found = _chunk_messages(stream, index, channels)
+            except _TRUNCATION_ERRORS as err:
+                raise BagError(f"'{scan.path}' is corrupt: {err}") from None
+            pending = pending[ready:]
+            if pending:  # chunks that overlap in time
+                pending += found
+                pending.sort()
+            else:
+                pending = found
+        for item in pending:
+            yield item[3], item[4], item[0], item[5]
+
+    @staticmethod
+    def _unchunked_messages(scan: _FileScan, stream: IO[bytes], wanted: set[str] | None
+                            ) -> Iterator[tuple[str, str, int, bytes]]:
         reader = SeekingReader(stream, validate_crcs=True)
         iterator = reader.iter_messages(topics=wanted, log_time_order=True)
         while True:
@@ -338,3 +392,69 @@ class BagReader:
                 continue
             schema = scan.schemas.get(channel.schema_id)
             yield channel.topic, schema.name if schema else '', record.log_time, record.data
+
+
+def _may_hold(index: ChunkIndex, channels: dict[int, tuple[str, str] | None]) -> bool:
+    """Whether the chunk can hold a wanted message (its message indexes, where it has them,
+    name its channels)."""
+    if not index.message_index_offsets:
+        return True
+    return any(channels.get(channel_id) is not None
+               for channel_id in index.message_index_offsets)
+
+
+def _decompressed(compression: str, data: bytes | memoryview, size: int) -> bytes:
+    if compression == 'zstd':
+        return zstandard.ZstdDecompressor().decompress(data, max_output_size=size)
+    if compression == 'lz4':
+        import lz4.frame
+
+        return lz4.frame.decompress(data)
+    if compression == '':
+        return bytes(data)
+    raise McapError(f"chunk compression '{compression}' is not supported")
+
+
+def _chunk_messages(stream: IO[bytes], index: ChunkIndex,
+                    channels: dict[int, tuple[str, str] | None]) -> list[_Pending]:
+    """The wanted messages of one chunk (its CRC checked), sorted in log-time order."""
+    stream.seek(index.chunk_start_offset)
+    raw = stream.read(index.chunk_length)
+    opcode, length, start, _, size, crc, name_length = _CHUNK_HEAD.unpack_from(raw)
+    if opcode != _CHUNK_OPCODE or len(raw) < _RECORD_HEAD.size + length:
+        raise McapError(f'no chunk at offset {index.chunk_start_offset}')
+    at = _CHUNK_HEAD.size + name_length
+    compression = raw[_CHUNK_HEAD.size:at].decode()
+    (data_length,) = _U64.unpack_from(raw, at)
+    at += _U64.size
+    records = _decompressed(compression, memoryview(raw)[at:at + data_length], size)
+    if len(records) != size:
+        raise McapError(f'chunk at offset {index.chunk_start_offset} holds {len(records)} '
+                        f'bytes, not {size}')
+    if crc and zlib.crc32(records) != crc:
+        raise McapError(f'chunk at offset {index.chunk_start_offset} fails its CRC')
+    found: list[_Pending] = []
+    offset = index.chunk_start_offset
+    position, in_order, last = 0, True, start
+    record_head, message_head = _RECORD_HEAD.unpack_from, _MESSAGE_HEAD.unpack_from
+    while position < size:
+        opcode, length = record_head(records, position)
+        end = position + _RECORD_HEAD.size + length
+        if end > size or (opcode == _MESSAGE_OPCODE and end < position + _MESSAGE_DATA_OFFSET):
+            raise McapError(f'chunk at offset {offset}: a record runs past its end')
+        if opcode == _MESSAGE_OPCODE:
+            channel_id, _, log_time = message_head(records, position + _RECORD_HEAD.size)
+            try:
+                channel = channels[channel_id]
+            except KeyError:
+                raise McapError(f'chunk at offset {offset}: a message on channel {channel_id}, '
+                                'which the summary lacks') from None
+            if channel is not None:
+                found.append((log_time, offset, position, channel[0], channel[1],
+                              records[position + _MESSAGE_DATA_OFFSET:end]))
+                in_order = in_order and log_time >= last
+                last = log_time
+        position = end
+    if not in_order:
+        found.sort()
+    return found
