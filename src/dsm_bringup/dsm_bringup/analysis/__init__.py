@@ -48,9 +48,10 @@ def analyze_bag(bag: Path, json_path: Path | None = None, plots_dir: Path | None
     metrics['analysis_s'] = time.perf_counter() - start
     metrics['bag_warnings'] = series.bag_warnings
     if plots_dir is not None or html_path is not None:
-        from dsm_bringup.analysis.plots import render_plots, write_plots
+        from dsm_bringup.analysis.plots import write_plots
+        from dsm_bringup.analysis.rendering import render_figures
 
-        pngs = render_plots(series)
+        pngs = render_figures(series)
         if plots_dir is not None:
             metrics['plots'] = [str(p) for p in write_plots(pngs, plots_dir)]
         if html_path is not None:

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import io
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from pathlib import Path
 
 import matplotlib
@@ -128,9 +128,9 @@ FIGURES: dict[str, Callable[[MissionSeries], bytes]] = {
 }
 
 
-def render_plots(s: MissionSeries) -> dict[str, bytes]:
-    """Figs. 15-18 and the riser figures as PNG bytes, by file stem."""
-    return {name: draw(s) for name, draw in FIGURES.items()}
+def render_plots(s: MissionSeries, names: Iterable[str] | None = None) -> dict[str, bytes]:
+    """Figs. 15-18 and the riser figures (or those of ``names``) as PNG bytes, by file stem."""
+    return {name: FIGURES[name](s) for name in (FIGURES if names is None else names)}
 
 
 def write_plots(pngs: dict[str, bytes], out: Path) -> list[Path]:

@@ -40,7 +40,7 @@ def _sag_from_markers(msg: Any) -> tuple[float, float] | None:
         by_ns[marker.ns].append(marker)
     if not by_ns.get('riser') or not by_ns.get('buffer') or not by_ns['riser'][0].points:
         return None
-    line = np.array([_xyz(p) for p in by_ns['riser'][0].points], dtype=float)
+    line = np.array([(p.x, p.y, p.z) for p in by_ns['riser'][0].points], dtype=float)
     buffer = np.array(_xyz(by_ns['buffer'][0].pose.position), dtype=float)
     modules = np.array([_xyz(m.pose.position) for m in by_ns.get('buoyancy_modules', [])],
                        dtype=float).reshape(-1, 3)
