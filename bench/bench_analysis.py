@@ -85,6 +85,8 @@ def animation_figures(bag: Path, repeats: int, directory: Path) -> dict[str, Any
     """``animate_bag`` into an MP4; nothing when ffmpeg is missing."""
     from dsm_bringup.analysis.animation import animate_bag
 
+    if repeats < 1:
+        return {}
     if shutil.which('ffmpeg') is None:
         print('  animation: skipped, ffmpeg is not installed', flush=True)
         return {}
@@ -104,7 +106,8 @@ def main() -> None:
     parser.add_argument('--duration', type=float, default=1100.0,
                         help='without --bag: simulated time of the mission run first, s')
     parser.add_argument('--repeats', type=int, default=3)
-    parser.add_argument('--animation-repeats', type=int, default=1)
+    parser.add_argument('--animation-repeats', type=int, default=1,
+                        help='animations of the bag (0: none)')
     args = parser.parse_args()
     os.environ.setdefault('OMP_NUM_THREADS', '1')
     with tempfile.TemporaryDirectory(prefix='bench_analysis_') as tmp:

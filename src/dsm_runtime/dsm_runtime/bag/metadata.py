@@ -126,7 +126,9 @@ def write_information(directory: Path, information: dict[str, Any]) -> None:
 def read_metadata(path: Path) -> dict[str, Any]:
     """The `rosbag2_bagfile_information` mapping of a metadata.yaml."""
     try:
-        loaded = yaml.safe_load(path.read_text(encoding='utf-8'))
+        # libyaml's loader where PyYAML has it: a tenth of the pure-Python one's time
+        loaded = yaml.load(path.read_text(encoding='utf-8'),
+                           Loader=getattr(yaml, 'CSafeLoader', yaml.SafeLoader))
     except yaml.YAMLError as err:
         where = yaml_error_line(err)
         raise BagError(f"'{path}'{where}: malformed YAML") from None
