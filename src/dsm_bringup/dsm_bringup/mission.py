@@ -52,6 +52,7 @@ VEHICLES = ('sim', 'external', 'hil')
 MIN_FREE_BYTES = 200 * 1024 * 1024
 EXIT_SIGNAL_BASE = 128  # a run stopped by SIGINT / SIGTERM ends with 128 + the signal number
 FOXGLOVE_PORT = 8765
+PROGRESS_POLL_PERIOD = 0.2  # s between looks at /clock of a run in processes, without a live view
 
 
 def add_mission_arguments(parser: argparse.ArgumentParser) -> None:
@@ -310,12 +311,12 @@ class Progress:
             print(file=sys.stderr)
 
 
-def _clock_subscription(node: Any, progress: Progress) -> None:
+def _clock_subscription(node: Any, progress: Progress, depth: int = 10) -> None:
     from dsm_runtime.ros import msgs
 
     node.create_subscription(
         msgs.rosgraph_msgs.Clock, '/clock',
-        lambda m: progress.update(m.clock.sec + 1e-9 * m.clock.nanosec), 10)
+        lambda m: progress.update(m.clock.sec + 1e-9 * m.clock.nanosec), depth)
 
 
 # -- the two ways of running ---------------------------------------------------------------
@@ -496,7 +497,10 @@ def run_processes(plan: MissionPlan, params: list[Path], workdir: Path,
                           for n in plan.nodes]
     rclpy.init(args=[], signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
     monitor = rclpy.create_node('mission_monitor')
-    _clock_subscription(monitor, progress)
+    # Without a live view this process only shows the progress: it takes the latest /clock a
+    # few times a second (a keep-last-1 reader holds it) rather than each of the mission's
+    # 10 a simulated second, which on two cores is CPU the nodes lack.
+    _clock_subscription(monitor, progress, depth=1 if live is None else 10)
     executor = rclpy.executors.SingleThreadedExecutor()
     executor.add_node(monitor)
     bridge = None
@@ -504,7 +508,9 @@ def run_processes(plan: MissionPlan, params: list[Path], workdir: Path,
         bridge = _foxglove_bridge(live, rclpy.parameter.Parameter(
             'use_sim_time', value=plan.vehicle == 'sim'))
         executor.add_node(bridge)
-    spinner = threading.Thread(target=_spin_quietly, args=(executor, rclpy), daemon=True)
+    stop = threading.Event()
+    spinner = threading.Thread(target=_spin_quietly, daemon=True, args=(
+        executor, rclpy, stop, None if live is not None else PROGRESS_POLL_PERIOD))
     spinner.start()
     launcher = Launcher(specs, prefer_ros=use_ros)
     try:
@@ -513,16 +519,29 @@ def run_processes(plan: MissionPlan, params: list[Path], workdir: Path,
             return EXIT_SIGNAL_BASE + launcher.stop_signal
         return status
     finally:
-        rclpy.try_shutdown()
+        stop.set()
         spinner.join(timeout=2.0)
+        if live is None and not spinner.is_alive():
+            _spin_quietly(executor, rclpy, stop, 0.0)  # the last /clock, for the run's figures
+        rclpy.try_shutdown()
         monitor.destroy_node()
         if bridge is not None:
             bridge.destroy_node()
 
 
-def _spin_quietly(executor: Any, rclpy: Any) -> None:
+def _spin_quietly(executor: Any, rclpy: Any, stop: threading.Event,
+                  period: float | None) -> None:
+    """Run the executor's callbacks until ``stop`` (or the context's end): as they come
+    (``period`` None), or what is there every ``period`` s (0: once)."""
     with contextlib.suppress(rclpy.executors.ExternalShutdownException):
-        executor.spin()
+        if period is None:
+            while not stop.is_set() and rclpy.ok():
+                executor.spin_once(timeout_sec=0.1)
+            return
+        while rclpy.ok():
+            executor.spin_once(timeout_sec=0.0)
+            if stop.wait(period) or not period:
+                return
 
 
 def _live_view(port: int | None) -> LiveView | None:
