@@ -619,3 +619,54 @@ def test_a_new_subscription_gets_the_latched_sample_of_a_participant_already_the
             assert got.get(timeout=TIMEOUT).data == 'plan'
         finally:
             late.shutdown()
+
+
+def waiting_transport(domain_id: int) -> DdsTransport:
+    t = DdsTransport(domain_id)
+    t.deliver_on_wait()
+    return t
+
+
+def test_a_wait_delivers_without_setting_its_own_interrupt(domain):
+    """A delivery from within the wait asks to interrupt it (as the context's does): the wait
+    has ended, so the guard stays clear and the next wait blocks."""
+    t = waiting_transport(domain)
+    try:
+        got, guard_set = [], []
+
+        def deliver(msg: object) -> None:
+            got.append(msg.data)
+            t.interrupt()
+            guard_set.append(t._waitset._guard.read())
+
+        pub = t.create_publisher(NODE, '/t/wait', STRING, DEFAULT_QOS)
+        t.create_subscription(NODE, '/t/wait', STRING, DEFAULT_QOS, deliver, False)
+        wait_for(lambda: pub.subscription_count() == 1, 'matching')
+        pub.publish(make_string('one'))
+        pub.publish(make_string('two'))
+        deadline = time.monotonic() + TIMEOUT
+        while len(got) < 2 and time.monotonic() < deadline:
+            t.wait_for_data(round(TIMEOUT * 1e9))
+        assert got == ['one', 'two']
+        assert guard_set == [False, False]
+        assert not t._waitset.wait(0)[1]
+    finally:
+        t.shutdown()
+
+
+def test_an_interrupt_from_another_thread_ends_the_current_or_next_wait_once(domain):
+    t = waiting_transport(domain)
+    try:
+        t.create_subscription(NODE, '/t/wait', STRING, DEFAULT_QOS, lambda m: None, False)
+        t.interrupt()  # before the wait: the next one returns at once
+        t.wait_for_data(-1)
+        assert not t._waitset._guard.read()  # reported and cleared
+        waiter = threading.Thread(target=t.wait_for_data, args=(-1,))
+        waiter.start()
+        wait_for(lambda: t._delivering is not None, 'the wait to start')
+        t.interrupt()
+        waiter.join(TIMEOUT)
+        assert not waiter.is_alive()
+        assert not t._waitset._guard.read()
+    finally:
+        t.shutdown()

@@ -349,6 +349,7 @@ class DdsTransport(Transport):
                        for kind, reader in self._builtin.items()}
         self._alive_cache: dict[str, tuple[float, list[Any]]] = {}
         self._waitset: DataWaitSet | None = None
+        self._delivering: int | None = None  # the thread in wait_for_data
         self._start_graph()
         atexit.register(self.shutdown)
 
@@ -525,19 +526,26 @@ class DdsTransport(Transport):
         waitset = self._waitset
         if waitset is None or self._closed:
             return
+        self._delivering = threading.get_ident()
         try:
-            ready = waitset.wait(duration(infinite=True) if timeout_ns < 0 else timeout_ns)
+            ready, interrupted = waitset.wait(
+                duration(infinite=True) if timeout_ns < 0 else timeout_ns)
             for subscription in ready:
                 subscription.take_all()
-            waitset.clear_interrupt()  # what the interrupts stood for is delivered or queued
+            if interrupted:  # what the interrupts stood for is delivered or queued
+                waitset.clear_interrupt()
         except DDSException:
             if self._closed:
                 return  # shut down meanwhile
             raise
+        finally:
+            self._delivering = None
 
     def interrupt(self) -> None:
         waitset = self._waitset
-        if waitset is not None and not self._closed:
+        # the thread that waited calls this for each sample it delivers: its wait has ended
+        if (waitset is not None and not self._closed
+                and self._delivering != threading.get_ident()):
             waitset.interrupt()
 
     def _stop_watching(self, condition: ReadCondition) -> None:

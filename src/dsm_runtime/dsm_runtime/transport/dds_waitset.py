@@ -32,7 +32,8 @@ class DataWaitSet:
         self._owners: dict[int, Any] = {}  # condition handle -> its subscription
         self._lock = threading.Lock()
         self._triggered = (ctypes.c_void_p * MAX_TRIGGERED)()
-        self._attach(self._guard._ref)
+        self._guard_ref = self._guard._ref
+        self._attach(self._guard_ref)
 
     def _attach(self, handle: int) -> None:
         ret = self._waitset._waitset_attach(self._waitset._ref, handle, handle)
@@ -53,22 +54,23 @@ class DataWaitSet:
             self._owners.pop(condition._ref, None)
         self._waitset._waitset_detach(self._waitset._ref, condition._ref)
 
-    def wait(self, timeout_ns: int) -> list[Any]:
-        """The owners of the readers with data, once some have or the guard is set, or after
-        ``timeout_ns`` (an empty list); the GIL is released meanwhile."""
+    def wait(self, timeout_ns: int) -> tuple[list[Any], bool]:
+        """The owners of the readers with data and whether the guard is set, once either is,
+        or after ``timeout_ns`` (nothing); the GIL is released meanwhile."""
         count = self._waitset._waitset_wait(self._waitset._ref, self._triggered,
                                             MAX_TRIGGERED, timeout_ns)
         if count < 0:
             raise DDSException(count, 'while waiting for data')
-        owners = self._owners
-        found = (owners.get(self._triggered[i]) for i in range(min(count, MAX_TRIGGERED)))
-        return [owner for owner in found if owner is not None]
+        handles = self._triggered[:min(count, MAX_TRIGGERED)]
+        found = (self._owners.get(handle) for handle in handles)
+        return [owner for owner in found if owner is not None], self._guard_ref in handles
 
     def interrupt(self) -> None:
         """End the current wait, or the next."""
         self._guard.set(True)
 
     def clear_interrupt(self) -> None:
+        """Reset the guard (after a wait that reported it)."""
         self._guard.take()
 
     def entities(self) -> list[Any]:
