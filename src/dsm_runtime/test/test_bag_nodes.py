@@ -151,6 +151,30 @@ def test_recorder_with_sim_time_stamps_with_the_clock(context, tmp_path: Path) -
     assert stamp == 42_000_000_500
 
 
+def test_recorder_writes_in_process_messages_as_they_are_published(context, tmp_path: Path
+                                                                    ) -> None:
+    talker = rclpy.create_node('sim', context=context)
+    clock = talker.create_publisher(Clock, '/clock', 10)
+    chatter = talker.create_publisher(String, '/chatter', 10)
+    writer = BagWriter(tmp_path / 'bag')
+    recorder = Recorder(writer, ['/chatter', '/clock'], context=context,
+                        parameter_overrides=[Parameter('use_sim_time', value=True)])
+    assert talker.count_subscribers('/chatter') == 1
+    for sec, text in ((7, 'a'), (8, 'b')):
+        tick = Clock()
+        tick.clock.sec = sec
+        clock.publish(tick)
+        chatter.publish(String(data=text))
+    # nothing spun: each message is in the bag already, stamped with the /clock before it
+    assert writer.message_count == 4
+    recorder.destroy_node()
+    assert talker.count_subscribers('/chatter') == 0
+    writer.close()
+    assert [(t, stamp) for t, _, stamp, _ in BagReader(tmp_path / 'bag').messages()] == [
+        ('/clock', 7_000_000_000), ('/chatter', 7_000_000_000),
+        ('/clock', 8_000_000_000), ('/chatter', 8_000_000_000)]
+
+
 def write_bag(path: Path, topics: dict[str, list[tuple[int, object]]]) -> None:
     with BagWriter(path) as writer:
         handles = {topic: writer.add_topic(topic, messages.type_name_of(items[0][1]))

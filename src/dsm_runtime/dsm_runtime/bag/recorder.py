@@ -8,6 +8,12 @@ records only what it finds at start (`--no-discovery`). Each message is stamped 
 receive time on the node's clock, i.e. sim time when use_sim_time is set (rosbag2's
 --use-sim-time).
 
+On the built-in runtime the recorder takes its messages from the transport as they are
+delivered (in one process: as they are published), not through the executor: a message is
+written in the call that hands it over, with no callback queued for it. Its sim time is then
+that of the last /clock delivered before it (the recorder's own /clock reader comes first),
+which is what the node's clock reads when the executor runs the callbacks in delivery order.
+
 The offered QoS stored for a topic is the profile the recorder subscribed with (reliable,
 volatile, keep-last 100 unless overridden per topic): this runtime's graph API does not
 report the publishers' own profiles.
@@ -19,7 +25,7 @@ from collections.abc import Callable, Iterable, Mapping
 from typing import Any
 
 from dsm_runtime import messages
-from dsm_runtime.ros import msgs, rclpy
+from dsm_runtime.ros import RUNTIME, msgs, rclpy
 
 from .qos import qos_profiles_yaml
 from .writer import BagWriter
@@ -48,6 +54,16 @@ class Recorder(rclpy.node.Node):
         self.recorded: dict[str, str] = {}
         self._rec_skipped: set[str] = set()
         self._rec_discovery_timer = None
+        # the built-in transport's endpoints this recorder reads directly, and the latest
+        # /clock (ns) they delivered when the node is on sim time
+        self._rec_transport = self.context.transport if RUNTIME == 'builtin' else None
+        self._rec_endpoints: list[Any] = []
+        self._rec_sim_ns: list[int] | None = None
+        if self._rec_transport is not None and self.get_parameter('use_sim_time').value:
+            self._rec_sim_ns = [0]
+            self._rec_endpoints.append(self._rec_transport.create_subscription(
+                self._rec_identity(), '/clock', 'rosgraph_msgs/msg/Clock',
+                default_recording_qos(), self._on_direct_clock, False))
         self.discover()
         # Discovery and flushing run on the steady clock: with use_sim_time the node's own
         # clock stands still until /clock is published, and the publisher of /clock may be
@@ -90,18 +106,41 @@ class Recorder(rclpy.node.Node):
             return
         qos = self.qos_overrides.get(topic) or default_recording_qos()
         handle = self.writer.add_topic(topic, type_name, qos_profiles_yaml([qos]))
-        self.create_subscription(msg_class, topic, self._writer_for(handle), qos, raw=True)
+        if self._rec_transport is not None:
+            self._rec_endpoints.append(self._rec_transport.create_subscription(
+                self._rec_identity(), self.resolve_topic_name(topic), type_name, qos,
+                self._writer_for(handle), True))
+        else:
+            self.create_subscription(msg_class, topic, self._writer_for(handle), qos, raw=True)
         self.recorded[topic] = type_name
         self.get_logger().info(f"recording '{topic}' [{type_name}]")
 
+    def _rec_identity(self) -> tuple[str, str]:
+        return self.get_name(), self.get_namespace()
+
+    def _on_direct_clock(self, msg: Any) -> None:
+        assert self._rec_sim_ns is not None
+        self._rec_sim_ns[0] = msg.clock.sec * 1_000_000_000 + msg.clock.nanosec
+
     def _writer_for(self, handle: int) -> Callable[[bytes], None]:
-        clock = self.get_clock()
         write = self.writer.write
+        sim_ns = self._rec_sim_ns
+        if sim_ns is not None:
+            def on_message(data: bytes) -> None:
+                write(handle, sim_ns[0], data)
+            return on_message
+        clock = self.get_clock()
 
         def on_message(data: bytes) -> None:
             write(handle, clock.now().nanoseconds, data)
 
         return on_message
+
+    def destroy_node(self) -> None:
+        for endpoint in self._rec_endpoints:
+            endpoint.destroy()
+        self._rec_endpoints.clear()
+        super().destroy_node()
 
     def _flush(self) -> None:
         if not self.writer.closed:
