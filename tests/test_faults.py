@@ -26,7 +26,8 @@ from dsm_runtime.messages import deserialize
 
 REPO = Path(__file__).resolve().parents[1]
 PERIOD_NS = 100_000_000
-LONG = 15.0  # simulated seconds: the fault comes at the first progress line, 1.5 s
+LONG = 600.0  # simulated s: the fault comes at the first progress line (10 %), seconds before
+# the end even at the fastest real-time factor (about 180 in process, 80 over DDS)
 WAIT_S = 90.0
 DIVERGE_AFTER = 15  # control periods before the injected divergence
 # a loaded machine may take more than the default 10 s to answer the first state (the
