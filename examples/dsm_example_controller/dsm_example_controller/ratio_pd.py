@@ -80,6 +80,8 @@ class RatioPdController(Node):
             self.held.append(cmd)
 
     def _release(self) -> None:
+        if not self.context.ok():  # stopped meanwhile (Ctrl-C): rclpy refuses the publisher
+            return
         if self.pub.get_subscription_count() < self.readers:
             return
         self.destroy_timer(self.hold_timer)

@@ -86,6 +86,8 @@ class HeldPublisher:
         return self._publisher.get_subscription_count() < self._readers
 
     def _poll(self) -> None:
+        if not self._node.context.ok():  # stopped meanwhile: rclpy refuses the publisher
+            return
         if self._missing():
             if time.monotonic() - self._since < self._timeout:
                 return
