@@ -284,25 +284,22 @@ class TrackedVehicle:
     def track_outputs(self) -> tuple[TrackOutputs, TrackOutputs]:
         """The left and the right track's outputs of the last step (those of ``outputs``
         without the vehicle's totals and element arrays)."""
-        area, _, (res_l, res_r, _, _) = self._last_step_loads()
-        return self._tracks(area, res_l, res_r)
+        area, compaction = self._contact()
+        return self._tracks(self._pressure * area, compaction)
 
-    def _last_step_loads(self) -> tuple[float, tuple[float, ...], tuple[float, float, float,
-                                                                        float]]:
-        """Contact area per element, the force totals and the compaction terms (left and
-        right resistance, their moments) of the last step."""
+    def _contact(self) -> tuple[float, tuple[float, ...]]:
+        """Contact area per element and the compaction terms (left and right resistance,
+        their moments) of the last step."""
         if self.compiled:
             s = self._scalars
-            res_l, res_r, comp_l, comp_r = s[vk.COMPACTION:vk.COMPACTION + 4].tolist()
-            return (float(s[vk.AREA]), tuple(s[vk.FORCES:vk.COMPACTION].tolist()),
-                    (res_l, res_r, comp_l, comp_r))
-        return self._area, self._forces, tuple(self._compaction)
+            return float(s[vk.AREA]), tuple(s[vk.COMPACTION:vk.COMPACTION + 4].tolist())
+        return self._area, tuple(self._compaction)
 
-    def _tracks(self, area: float, res_l: float, res_r: float
+    def _tracks(self, normal: FloatArray, compaction: tuple[float, ...]
                 ) -> tuple[TrackOutputs, TrackOutputs]:
+        """Both tracks' outputs from the elements' normal forces and the compaction terms."""
         st = self.state
         n_el = self._n
-        normal = self._pressure * area
         long_f, lat_f = self._shear[0], self._shear[1]
         ground = (st.u - st.r * self._half_gauge, st.u + st.r * self._half_gauge)
         # per track (rows: sinkage, traction, lateral and normal force): one reduction
@@ -316,16 +313,19 @@ class TrackedVehicle:
                 ground_speed=ground[k],
                 slip=slip_ratio(speed, ground[k], self.params.slip_speed_epsilon),
                 mean_sinkage=sums[0][k] / n_el, traction=sums[1][k], lateral_force=sums[2][k],
-                normal_force=sums[3][k], compaction_resistance=(res_l, res_r)[k],
+                normal_force=sums[3][k], compaction_resistance=compaction[k],
             ))
         return tracks[0], tracks[1]
 
     def outputs(self) -> VehicleOutputs:
         """Per-track and total forces of the last step (of the initial settling before any)."""
         st = self.state
-        area, forces, (res_l, res_r, comp_l, comp_r) = self._last_step_loads()
-        left, right = self._tracks(area, res_l, res_r)
+        area, compaction = self._contact()
         normal = self._pressure * area
+        left, right = self._tracks(normal, compaction)
+        comp_l, comp_r = compaction[2], compaction[3]
+        forces = (tuple(self._scalars[vk.FORCES:vk.COMPACTION].tolist()) if self.compiled
+                  else self._forces)
         long_f, lat_f = self._shear[0], self._shear[1]
         (soil_x, soil_y, soil_n, comp_n, fluid_x, fluid_y, fluid_n,
          tow_x, tow_y, tow_z, tow_n) = forces
