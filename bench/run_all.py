@@ -26,9 +26,9 @@ on this tree only.
 ``--ros-install DIR`` (a colcon install directory of this tree, ROS 2 Jazzy at /opt/ros/jazzy)
 runs the mission on rclpy too, beside the in-process and DDS runs; with
 ``--baseline-ros-install DIR`` (the baseline's install) the baseline's rclpy missions alternate
-with this tree's. ``--scenario FILE`` (a
-parameter file such as config/scenarios/moderate.yaml) adds in-process missions of this tree
-in that scenario (``dsm run --config FILE``), figures ``mission_rtf_inprocess_<name>``.
+with this tree's. ``--scenario FILE`` (a parameter file such as
+config/scenarios/moderate.yaml) adds in-process missions of this tree in that scenario
+(``dsm run --config FILE``), figures ``mission_rtf_inprocess_<name>``.
 """
 
 from __future__ import annotations
