@@ -70,8 +70,13 @@ sim:
         diameter: [1.33, 1.63]             # m: cylinders of the foam's 4.18 and 8.35 m^3, the
                                            #   drag size (riser.md)
         length: [3.0, 4.0]                 # m, riser.md
-        drag_coefficient: [1.2, 1.2]       # riser.md
+        drag_coefficient: [1.2, 1.2]       # broadside, on D L (riser.md)
+        axial_drag_coefficient: [1.2, 1.2] # end-on, on pi D^2 / 4 (riser.md)
         added_mass_coefficient: [1.0, 1.0] # riser.md
+      module_drag:
+        source: handbook              # handbook: the modules' coefficients above; cfd: the
+                                      #   rows of `dsm cfd module`'s table (riser.md)
+        table: ''                     # cfd: the module drag table; '' = shipped
       ocean:
         water_density: 1025.0         # kg/m^3, PARAMETERS.md (companion 1037 reachable here)
         gravity: 9.81                 # m/s^2 (PARAMETERS.md's wet weights use it)

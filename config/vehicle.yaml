@@ -25,7 +25,10 @@ sim:
       max_track_speed: 1.0        # m/s, |r_s omega| limit (choice; 0.5 m/s operating speed)
       max_track_accel: 0.5        # m/s^2, rate limit of r_s omega (choice)
       tow_point: [-4.65, 0.0, 1.5]  # m, body frame: rear face, mid-height (riser hose joint)
-      drag_table: ''              # CSV of drag coefficients; '' = packaged Hoerner table
+      drag_source: handbook       # handbook | cfd: the fluid-resistance tables (vehicle.md)
+      drag_table: ''              # handbook grid CSV; '' = packaged Hoerner table
+      cfd_drag_table: ''          # cfd: translation table of `dsm cfd vehicle`; '' = shipped
+      cfd_turning_table: ''       # cfd: turning table of `dsm cfd turning`; '' = shipped
       water_density: 1025.0       # kg/m^3 (PARAMETERS.md: use 1025; script had 1037)
       slip_speed_epsilon: 0.001   # m/s, standstill threshold of the slip ratio (vehicle.md)
       resistance_speed_epsilon: 0.01  # m/s, regularisation of the compaction resistance

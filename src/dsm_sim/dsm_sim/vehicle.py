@@ -19,7 +19,13 @@ from numpy.typing import ArrayLike, NDArray
 from . import kernels
 from . import vehicle_kernel as vk
 from .errors import PhysicsDivergenceError
-from .hydrodynamics import DragTable, FluidResistance, default_table_path
+from .hydrodynamics import (
+    DirectionalDragTable,
+    DragTable,
+    FluidResistance,
+    default_cfd_paths,
+    default_table_path,
+)
 from .sediment import (
     SedimentParams,
     SoilMemory,
@@ -98,6 +104,18 @@ class VehicleOutputs:
     shear_force_lat: FloatArray
 
 
+
+def drag_table(p: VehicleParams) -> DragTable | DirectionalDragTable:
+    """The fluid-resistance table ``vehicle.drag_source`` selects: the handbook grid
+    (``drag_table``) or CFD's translation and turning tables (``cfd_drag_table``,
+    ``cfd_turning_table``); an empty path is the packaged one."""
+    if p.drag_source == "cfd":
+        translation, turning = default_cfd_paths()
+        return DirectionalDragTable.from_csv(p.cfd_drag_table or translation,
+                                             p.cfd_turning_table or turning)
+    return DragTable.from_csv(p.drag_table or default_table_path())
+
+
 class TrackedVehicle:
     """Seabed mining vehicle on sediment; advance it with ``step``."""
 
@@ -125,9 +143,8 @@ class TrackedVehicle:
         self._damping = sediment.shear_damping_time * sediment.initial_shear_slope
         self._link_area = p.contact_length / n_el * p.track_width
         self._m11, self._m22, self._m33 = p.inertia
-        table_path = p.drag_table if p.drag_table is not None else default_table_path()
-        self.fluid = FluidResistance(DragTable.from_csv(table_path), p.length, p.width,
-                                     p.height, p.water_density)
+        self.fluid = FluidResistance(drag_table(p), p.length, p.width, p.height,
+                                     p.water_density)
 
         xi = station_distances(p.contact_length, n_el)
         self._half_gauge = 0.5 * p.track_gauge
@@ -410,8 +427,16 @@ class TrackedVehicle:
         self._sinkage, self._pressure = e[vk.SINKAGE], e[vk.PRESSURE]
         self._shear = e[vk.SHEAR_LONG:vk.SHEAR_LAT + 1]
         table = self.fluid.table
-        self._drag = (np.array(table.speeds), np.array(table.turn_rates),
-                      np.array([table.c_x, table.c_y, table.c_n]))
+        if isinstance(table, DirectionalDragTable):
+            k[vk.DRAG_MODEL] = vk.DIRECTIONAL
+            self._drag = (np.array(table.speeds), np.array(table.directions),
+                          np.array([table.c_x, table.c_y, table.c_n]),
+                          np.array(table.turn_rates), np.array(table.c_turn))
+        else:
+            k[vk.DRAG_MODEL] = vk.HANDBOOK
+            self._drag = (np.array(table.speeds), np.array(table.turn_rates),
+                          np.array([table.c_x, table.c_y, table.c_n]), np.zeros(1),
+                          np.zeros(1))
 
     def advance(self, steps: int, dt: float, *, tow_force_world: np.ndarray,
                 tow_force_target: ArrayLike, relax: float,

@@ -250,8 +250,9 @@ SCALARS = 43
  FRACTION, TANGENT_FLOOR, FULL_CONTACT, COHESION, TAN_PHI, K_OMEGA, K_R, DAMPING,
  COMPACTION_SCALE, RESISTANCE_EPS, M11, M22, M33, WET_WEIGHT, CG_HEIGHT, HEIGHT,
  TOW_X, TOW_Y, TOW_Z, DRAG_Q, LENGTH, WIDTH, TOL, TOL_M, ITERATIONS, MAX_SPEED,
- MAX_YAW_RATE, MAX_TILT) = range(35)
-CONSTANTS = 35
+ MAX_YAW_RATE, MAX_TILT, DRAG_MODEL) = range(36)
+CONSTANTS = 36
+HANDBOOK, DIRECTIONAL = 0.0, 1.0  # DRAG_MODEL: the kind of fluid-resistance table
 
 # Rows of the step kernel's per-element array (2N columns; the inverse station distances
 # fill the first N): geometry, soil memory, shear displacements, the step's results.
@@ -312,28 +313,44 @@ def _bilinear(values: np.ndarray, i: int, k: int, fs: float, fr: float) -> float
 
 
 @njit(cache=True, error_model="numpy", no_cpython_wrapper=True)
-def fluid_kernel(u_rel: float, v_rel: float, yaw_rate: float, speeds: np.ndarray,
-                 turn_rates: np.ndarray, coefficients: np.ndarray, q: float, length: float,
-                 width: float) -> tuple[float, float, float]:
-    """``FluidResistance.forces`` (the fluid resistance of section II-B): quadratic drag
-    (F_x, F_y, N) in the heading frame, the coefficients (c_x, c_y, c_n) of
-    ``coefficients[:, speed, turn rate]`` interpolated bilinearly; q = rho H / 2."""
-    i, fs = _bracket(speeds, math.hypot(u_rel, v_rel))
-    k, fr = _bracket(turn_rates, abs(yaw_rate))
-    c_x = _bilinear(coefficients[0], i, k, fs, fr)
-    c_y = _bilinear(coefficients[1], i, k, fs, fr)
-    c_n = _bilinear(coefficients[2], i, k, fs, fr)
+def fluid_kernel(u_rel: float, v_rel: float, yaw_rate: float, model: float,
+                 speeds: np.ndarray, axis: np.ndarray, coefficients: np.ndarray,
+                 turn_rates: np.ndarray, turn_coefficients: np.ndarray, q: float,
+                 length: float, width: float) -> tuple[float, float, float]:
+    """``FluidResistance.forces`` (the fluid resistance of section II-B) in the heading
+    frame, q = rho H / 2. HANDBOOK ``model``: ``DragTable.forces``, the coefficients
+    ``coefficients[:, speed, turn rate]`` (``axis``: the turn rates) interpolated
+    bilinearly; DIRECTIONAL: ``DirectionalDragTable.forces``, ``coefficients[:, speed,
+    direction]`` (``axis``: the directions, deg) and c_t over ``turn_rates``."""
+    speed = math.hypot(u_rel, v_rel)
     end_speed = 0.5 * yaw_rate * length
-    return (-q * width * c_x * u_rel * abs(u_rel), -q * length * c_y * v_rel * abs(v_rel),
-            -q * length * length * c_n * end_speed * abs(end_speed))
+    i, fs = _bracket(speeds, speed)
+    if model == HANDBOOK:
+        k, fr = _bracket(axis, abs(yaw_rate))
+        c_x = _bilinear(coefficients[0], i, k, fs, fr)
+        c_y = _bilinear(coefficients[1], i, k, fs, fr)
+        c_n = _bilinear(coefficients[2], i, k, fs, fr)
+        return (-q * width * c_x * u_rel * abs(u_rel), -q * length * c_y * v_rel * abs(v_rel),
+                -q * length * length * c_n * end_speed * abs(end_speed))
+    direction = math.degrees(math.atan2(v_rel, u_rel))
+    side = -1.0 if direction < 0.0 else 1.0
+    k, fb = _bracket(axis, abs(direction))
+    pressure = q * speed * speed
+    m, fr = _bracket(turn_rates, abs(yaw_rate))
+    m1 = min(m + 1, turn_rates.shape[0] - 1)
+    c_t = turn_coefficients[m] + fr * (turn_coefficients[m1] - turn_coefficients[m])
+    return (pressure * width * _bilinear(coefficients[0], i, k, fs, fb),
+            pressure * length * (side * _bilinear(coefficients[1], i, k, fs, fb)),
+            pressure * length * length * (side * _bilinear(coefficients[2], i, k, fs, fb))
+            - q * length * length * c_t * end_speed * abs(end_speed))
 
 
 @njit(cache=True, error_model="numpy")
 def step_kernel(
     dt: float, command_l: float, command_r: float, tfx: float, tfy: float, tfz: float,
     current_x: float, current_y: float, s: np.ndarray, k: np.ndarray, e: np.ndarray,
-    sink_map: np.ndarray, unloading: np.ndarray, speeds: np.ndarray, turn_rates: np.ndarray,
-    coefficients: np.ndarray,
+    sink_map: np.ndarray, unloading: np.ndarray, speeds: np.ndarray, axis: np.ndarray,
+    coefficients: np.ndarray, turn_rates: np.ndarray, turn_coefficients: np.ndarray,
 ) -> int:
     """``TrackedVehicle.step`` under the world-frame tow force (tfx, tfy, tfz) and current:
     sprocket drives, soil renewal, fluid forces, vertical equilibrium (eq. 1), shear (eqs.
@@ -366,7 +383,8 @@ def step_kernel(
         renew_kernel(z_max, inv_fwd, inv_rev, travel_l, travel_r)
     fluid_x, fluid_y, fluid_n = fluid_kernel(
         u - (cy * current_x + sy * current_y), v - (cy * current_y - sy * current_x), r,
-        speeds, turn_rates, coefficients, k[DRAG_Q], k[LENGTH], k[WIDTH])
+        k[DRAG_MODEL], speeds, axis, coefficients, turn_rates, turn_coefficients, k[DRAG_Q],
+        k[LENGTH], k[WIDTH])
     pitch, roll = s[PITCH], s[ROLL]
     area = k[LINK_AREA] * abs(math.cos(pitch) * math.cos(roll))
     s[AREA] = area
@@ -451,7 +469,8 @@ def advance_kernel(
     steps: int, dt: float, command_l: float, command_r: float, tow: np.ndarray,
     tow_target: np.ndarray, relax: float, current_x: float, current_y: float, s: np.ndarray,
     k: np.ndarray, e: np.ndarray, sink_map: np.ndarray, unloading: np.ndarray,
-    speeds: np.ndarray, turn_rates: np.ndarray, coefficients: np.ndarray,
+    speeds: np.ndarray, axis: np.ndarray, coefficients: np.ndarray, turn_rates: np.ndarray,
+    turn_coefficients: np.ndarray,
 ) -> int:
     """``steps`` calls of ``step_kernel``, each under the world-frame tow force ``tow``
     moved first by ``relax`` of its gap to ``tow_target`` (updated in place: the lag
@@ -460,8 +479,8 @@ def advance_kernel(
         for j in range(3):
             tow[j] += relax * (tow_target[j] - tow[j])
         status = step_kernel(dt, command_l, command_r, tow[0], tow[1], tow[2], current_x,
-                             current_y, s, k, e, sink_map, unloading, speeds, turn_rates,
-                             coefficients)
+                             current_y, s, k, e, sink_map, unloading, speeds, axis,
+                             coefficients, turn_rates, turn_coefficients)
         if status != CONVERGED:
             return status
     return CONVERGED

@@ -10,6 +10,8 @@ from typing import Any
 from .param_mapping import field_values
 from .validation import ParameterError, finite, in_range, non_negative, positive, positive_int
 
+DRAG_SOURCES = ("handbook", "cfd")
+
 
 @dataclass(frozen=True)
 class VehicleParams:
@@ -39,7 +41,10 @@ class VehicleParams:
     max_track_speed: float = 1.0          # m/s, |r_s omega| limit
     max_track_accel: float = 0.5          # m/s^2, rate limit of r_s omega
     tow_point: tuple[float, float, float] = (-4.65, 0.0, 1.5)  # m, body frame: rear face
-    drag_table: str | None = None         # CSV path; None or '' = packaged default
+    drag_source: str = "handbook"         # handbook | cfd: which fluid-resistance tables
+    drag_table: str | None = None         # handbook grid, CSV path; None or '' = packaged
+    cfd_drag_table: str | None = None     # cfd translation table; None or '' = shipped
+    cfd_turning_table: str | None = None  # cfd turning table; None or '' = shipped
     water_density: float = 1025.0         # kg/m^3 (PARAMETERS.md)
     slip_speed_epsilon: float = 1.0e-3    # m/s, standstill threshold of the slip ratio
     resistance_speed_epsilon: float = 1.0e-2  # m/s, regularisation of compaction resistance
@@ -77,13 +82,17 @@ class VehicleParams:
                 f"'vehicle.height' ({self.height})"
             )
         object.__setattr__(self, "tow_point", _point("vehicle.tow_point", self.tow_point))
-        if self.drag_table is not None and not isinstance(self.drag_table, str):
+        if self.drag_source not in DRAG_SOURCES:
             raise ParameterError(
-                f"parameter 'vehicle.drag_table' must be a file path or empty, "
-                f"got {self.drag_table!r}"
-            )
-        if self.drag_table == "":
-            object.__setattr__(self, "drag_table", None)
+                f"parameter 'vehicle.drag_source' must be one of {', '.join(DRAG_SOURCES)}, "
+                f"got {self.drag_source!r}")
+        for name in ("drag_table", "cfd_drag_table", "cfd_turning_table"):
+            value = getattr(self, name)
+            if value is not None and not isinstance(value, str):
+                raise ParameterError(
+                    f"parameter 'vehicle.{name}' must be a file path or empty, got {value!r}")
+            if value == "":
+                object.__setattr__(self, name, None)
 
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> VehicleParams:

@@ -5,7 +5,13 @@ import math
 import numpy as np
 import pytest
 
-from dsm_sim.hydrodynamics import DragTable, DragTableError, FluidResistance, default_table_path
+from dsm_sim.hydrodynamics import (
+    DirectionalDragTable,
+    DragTable,
+    DragTableError,
+    FluidResistance,
+    default_table_path,
+)
 from dsm_sim.validation import ParameterError
 
 
@@ -80,3 +86,85 @@ def test_bad_table_is_rejected_naming_the_file(tmp_path, text, message):
 def test_missing_table_file_is_named(tmp_path):
     with pytest.raises(DragTableError, match=r"nowhere\.csv"):
         DragTable.from_csv(tmp_path / "nowhere.csv")
+
+
+def directional_files(tmp_path, f, speeds=(0.25, 1.0), directions=range(0, 181, 15),
+                      rates=(0.0, 0.05, 0.2), turning=lambda r: 0.1 + r):
+    """A translation and a turning table of the kind ``dsm cfd`` writes, with provenance
+    columns the simulator ignores; ``f(speed, beta)`` -> (c_x, c_y, c_n)."""
+    rows = [f"{v},{3e6 * v},{b}," + ",".join(str(c) for c in f(v, b)) + ",1000,30,12.5"
+            for v in speeds for b in directions]
+    drag = write(tmp_path, "# dsm cfd vehicle ...\nspeed,reynolds,direction_deg,c_x,c_y,c_n,"
+                 "cells,yplus_mean,spread\n" + "\n".join(rows), "cfd.csv")
+    turning = write(tmp_path, "turn_rate,c_n,cells\n"
+                    + "\n".join(f"{r},{turning(r)},1000" for r in rates), "turn.csv")
+    return drag, turning
+
+
+def smooth(v, b):
+    """Coefficients linear in speed and direction (so interpolation is exact)."""
+    return (-1.0 + 0.01 * b + 0.2 * v, 0.004 * b * (1 + v), 0.001 * b - 0.1 * v)
+
+
+def test_directional_table_interpolates_and_mirrors_the_other_side(tmp_path):
+    table = DirectionalDragTable.from_csv(*directional_files(tmp_path, smooth))
+    assert table.directions == tuple(float(b) for b in range(0, 181, 15))
+    rng = np.random.default_rng(3)
+    for v, b in zip(rng.uniform(0.25, 1.0, 40), rng.uniform(0.0, 180.0, 40), strict=True):
+        assert table.coefficients(v, b) == pytest.approx(smooth(v, b))
+        c_x, c_y, c_n = smooth(v, b)
+        assert table.coefficients(v, -b) == pytest.approx((c_x, -c_y, -c_n))
+    assert table.coefficients(5.0, 30.0) == pytest.approx(smooth(1.0, 30.0))  # held beyond
+    assert table.turning(0.1) == pytest.approx(0.2)
+    assert table.turning(-1.0) == table.turning(0.2)  # |r|, held beyond the last rate
+
+
+def test_directional_forces_are_the_tabulated_coefficients_times_the_dynamic_pressure(
+        tmp_path):
+    table = DirectionalDragTable.from_csv(*directional_files(tmp_path, smooth))
+    fluid = FluidResistance(table, length=9.3, width=5.2, height=3.0, water_density=1025.0)
+    q = 0.5 * 1025.0 * 3.0
+    for speed, beta in ((0.5, 0.0), (0.8, 40.0), (0.3, -120.0), (1.0, 180.0)):
+        u, v = speed * math.cos(math.radians(beta)), speed * math.sin(math.radians(beta))
+        c_x, c_y, c_n = table.coefficients(speed, beta)
+        f_x, f_y, n = fluid.forces(u, v, 0.0)
+        assert (f_x, f_y, n) == pytest.approx(
+            (q * speed**2 * 5.2 * c_x, q * speed**2 * 9.3 * c_y, q * speed**2 * 9.3**2 * c_n))
+    assert fluid.forces(0.5, 0.0, 0.0)[0] < 0.0  # c_x < 0 ahead: drag against the motion
+    # pure turning: the handbook's yaw law with c_t, against the turn
+    end = 0.5 * 0.12 * 9.3
+    assert fluid.forces(0.0, 0.0, 0.12)[2] == pytest.approx(
+        -q * 9.3**2 * table.turning(0.12) * end * abs(end))
+    assert fluid.forces(0.0, 0.0, -0.12)[2] == pytest.approx(-fluid.forces(0.0, 0.0, 0.12)[2])
+
+
+@pytest.mark.parametrize(("edit", "message"), [
+    (lambda t: t.replace(",180,", ",170,"),
+     r"directions must run from 0 to 180 deg"),
+    (lambda t: t.replace("\n1.0,3000000.0,90,", "\n1.0,3000000.0,91,"),
+     r"not a full grid, no row for speed=0\.25, direction_deg=91"),
+    (lambda t: t.replace("\n0.25,750000.0,15,", "\n0.25,750000.0,195,"),
+     r"direction_deg 195\.0 is not in 0\.\.180"),
+    (lambda t: t.replace("\n0.25,750000.0,30,", "\n0.25,750000.0,15,"),
+     r"speed=0\.25, direction_deg=15\.0 twice"),
+    (lambda t: t.replace("direction_deg,", "beta,"), r"missing column\(s\) direction_deg"),
+])
+def test_bad_directional_tables_are_refused_naming_the_file(tmp_path, edit, message):
+    drag, turning = directional_files(tmp_path, smooth)
+    drag.write_text(edit(drag.read_text()))
+    with pytest.raises(DragTableError, match=message) as err:
+        DirectionalDragTable.from_csv(drag, turning)
+    assert "cfd.csv" in str(err.value)
+
+
+@pytest.mark.parametrize(("text", "message"), [
+    ("turn_rate,c_n\n0.0,0.1\n0.1,-0.2\n", r"turning table '.*turn\.csv': data row 2 has a "
+     r"negative"),
+    ("turn_rate,c_n\n0.1,0.1\n0.1,0.2\n", r"a turn rate appears twice"),
+    ("turn_rate,c_n\n", r"no data rows"),
+])
+def test_bad_turning_tables_are_refused_naming_the_file(tmp_path, text, message):
+    drag, turning = directional_files(tmp_path, smooth)
+    turning.write_text(text)
+    with pytest.raises(DragTableError, match=message):
+        DirectionalDragTable.from_csv(drag, turning)

@@ -207,6 +207,8 @@ def test_riser_force_at_the_rear_pitches_the_nose_down():
     ({"tow_point": (1.0, 2.0)}, "vehicle.tow_point"),
     ({"tow_point": (1.0, "a", 2.0)}, r"vehicle.tow_point\[1\]"),
     ({"drag_table": 3}, "vehicle.drag_table"),
+    ({"drag_source": "openfoam"}, r"vehicle\.drag_source' must be one of handbook, cfd"),
+    ({"cfd_turning_table": 1.5}, "vehicle.cfd_turning_table"),
 ])
 def test_rejects_non_physical_parameters_naming_them(kwargs, name):
     with pytest.raises(ParameterError, match=name):
@@ -219,6 +221,7 @@ def test_from_dict_accepts_flat_nested_dotted_and_rejects_unknown():
     assert (params.mass, params.track_width, params.height) == (30.0e3, 1.0, 2.8)
     assert params.tow_point == (-4.0, 0.0, 1.0)
     assert VehicleParams.from_dict({"drag_table": ""}).drag_table is None
+    assert VehicleParams.from_dict({"cfd_drag_table": ""}).cfd_drag_table is None
     with pytest.raises(ParameterError, match=r"vehicle\.wheel_radius"):
         VehicleParams.from_dict({"vehicle": {"wheel_radius": 0.4}})
 
@@ -266,3 +269,9 @@ def test_track_outputs_are_those_of_outputs(compiled):
     out = vehicle.outputs()
     assert vehicle.track_outputs() == (out.left, out.right)
     assert out.left.traction != out.right.traction  # a turn: two different tracks
+
+
+def test_a_missing_cfd_table_is_named(tmp_path):
+    params = VehicleParams(drag_source="cfd", cfd_drag_table=str(tmp_path / "none.csv"))
+    with pytest.raises(DragTableError, match=r"drag table '.*none\.csv': cannot read"):
+        TrackedVehicle(params, SedimentParams())

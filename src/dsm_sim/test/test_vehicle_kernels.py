@@ -45,10 +45,26 @@ def assert_same_state_and_outputs(ref, new):
         assert abs(ta.mean_sinkage - tb.mean_sinkage) < 1e-9
 
 
-def test_compiled_vehicle_steps_like_the_numpy_reference():
-    """Straight, a turn, a reversal and a lifting riser force: pose, velocities, shear
-    displacements, soil memory and every output agree to round-off."""
-    vehicles = both()
+def cfd_tables(tmp_path):
+    """Directional CFD tables (``DirectionalDragTable``) that vary with speed, direction
+    and turn rate, so that every branch of the compiled lookup is exercised."""
+    rows = [f"{v},{b},{-1.1 + 0.012 * b - 0.1 * v},{0.9 * math.sin(math.radians(b))},"
+            f"{0.05 * math.sin(math.radians(2 * b)) * (1 + v)}"
+            for v in (0.2, 0.6) for b in range(0, 181, 15)]
+    drag = tmp_path / "cfd.csv"
+    drag.write_text("speed,direction_deg,c_x,c_y,c_n\n" + "\n".join(rows) + "\n")
+    turning = tmp_path / "turn.csv"
+    turning.write_text("turn_rate,c_n\n0.0,0.2\n0.05,0.15\n0.3,0.12\n")
+    return {"drag_source": "cfd", "cfd_drag_table": str(drag),
+            "cfd_turning_table": str(turning)}
+
+
+@pytest.mark.parametrize("source", ["handbook", "cfd"])
+def test_compiled_vehicle_steps_like_the_numpy_reference(source, tmp_path):
+    """Straight, a turn, a reversal and a lifting riser force, with either kind of drag
+    table: pose, velocities, shear displacements, soil memory and every output agree to
+    round-off."""
+    vehicles = both(VehicleParams(**cfd_tables(tmp_path)) if source == "cfd" else None)
     assert_same_state_and_outputs(*vehicles)  # the initial settling
     current = np.array([0.15, 0.05, 0.0])
     for k in range(1500):

@@ -82,10 +82,11 @@ def buffer_body(buffer: BufferParams, ocean: OceanParams) -> BodyTable:
     )
 
 
-def add_module(table: BodyTable, index: int, module: ModuleParams,
-               ocean: OceanParams) -> BodyTable:
+def add_module(table: BodyTable, index: int, module: ModuleParams, ocean: OceanParams,
+               drag: tuple[float, float]) -> BodyTable:
     """``table`` with the buoyancy module clamped on body ``index`` (its mass, added mass,
-    net buoyancy and drag lumped onto that body)."""
+    net buoyancy and drag lumped onto that body); ``drag``: its drag coefficients broadside
+    (on D L) and end-on (on pi D^2 / 4)."""
     rho = ocean.water_density
     d, length, m = module.diameter, module.length, module.mass_in_air
     added = module.added_mass_coefficient * rho * module_volume(module, ocean)
@@ -101,6 +102,6 @@ def add_module(table: BodyTable, index: int, module: ModuleParams,
                                  m * (3 * r2 + length**2) / 12.0]
     fields["added_mass"][index] += added
     fields["wet_weight"][index] -= module.buoyancy
-    fields["drag_normal"][index] += 0.5 * rho * module.drag_coefficient * d * length
-    fields["drag_axial"][index] += 0.5 * rho * module.drag_coefficient * math.pi * r2
+    fields["drag_normal"][index] += 0.5 * rho * drag[0] * d * length
+    fields["drag_axial"][index] += 0.5 * rho * drag[1] * math.pi * r2
     return BodyTable(**fields)

@@ -181,7 +181,9 @@ class ModuleParams:
 
     ``buoyancy`` is the net upward force in water (N); ``arc_position`` its distance along
     the flexible riser from the buffer (m); diameter / length size its drag, a cylinder that
-    must hold the volume its buoyancy displaces (``module_volume``).
+    must hold the volume its buoyancy displaces (``module_volume``). The handbook drag
+    coefficients: ``drag_coefficient`` broadside on D L, ``axial_drag_coefficient`` end-on
+    on pi D^2 / 4 (``ModuleDragParams`` may take both from CFD instead).
     """
 
     buoyancy: float
@@ -190,6 +192,7 @@ class ModuleParams:
     diameter: float = 2.0
     length: float = 3.0
     drag_coefficient: float = 1.2
+    axial_drag_coefficient: float = 1.2
     added_mass_coefficient: float = 1.0
 
     def validate(self, prefix: str) -> None:
@@ -198,7 +201,30 @@ class ModuleParams:
         for name in ("mass_in_air", "diameter", "length"):
             positive(f"{prefix}.{name}", getattr(self, name))
         non_negative(f"{prefix}.drag_coefficient", self.drag_coefficient)
+        non_negative(f"{prefix}.axial_drag_coefficient", self.axial_drag_coefficient)
         non_negative(f"{prefix}.added_mass_coefficient", self.added_mass_coefficient)
+
+
+MODULE_DRAG_SOURCES = ("handbook", "cfd")
+
+
+@dataclass(frozen=True)
+class ModuleDragParams:
+    """Where the buoyancy modules' drag coefficients come from: ``handbook``, each module's
+    own ``drag_coefficient`` and ``axial_drag_coefficient``; ``cfd``, the row of ``table``
+    (written by ``dsm cfd module``; '' = the shipped table) with the module's diameter and
+    length (``dsm_sim.riser.module_drag``)."""
+
+    source: str = "handbook"
+    table: str = ""
+
+    def validate(self, prefix: str) -> None:
+        if self.source not in MODULE_DRAG_SOURCES:
+            raise ParameterError(f"parameter '{prefix}.source' must be one of "
+                                 f"{', '.join(MODULE_DRAG_SOURCES)}, got {self.source!r}")
+        if not isinstance(self.table, str):
+            raise ParameterError(f"parameter '{prefix}.table' must be a file path or empty, "
+                                 f"got {self.table!r}")
 
 
 def _modules_default() -> tuple[ModuleParams, ...]:
@@ -318,14 +344,15 @@ class RiserParams:
     buffer: BufferParams = field(default_factory=BufferParams)
     flexible: RiserSectionParams = field(default_factory=_flexible_default)
     modules: tuple[ModuleParams, ...] = field(default_factory=_modules_default)
+    module_drag: ModuleDragParams = field(default_factory=ModuleDragParams)
     ocean: OceanParams = field(default_factory=OceanParams)
     slurry: SlurryParams = field(default_factory=SlurryParams)
     tow_joint: TowJointParams = field(default_factory=TowJointParams)
     integrator: IntegratorParams = field(default_factory=IntegratorParams)
 
     def __post_init__(self) -> None:
-        for name in ("rigid", "pump", "buffer", "flexible", "ocean", "slurry", "tow_joint",
-                     "integrator"):
+        for name in ("rigid", "pump", "buffer", "flexible", "module_drag", "ocean", "slurry",
+                     "tow_joint", "integrator"):
             getattr(self, name).validate(f"riser.{name}")
         _check_limits(self.rigid, self.flexible)
         for i, module in enumerate(self.modules):

@@ -23,6 +23,7 @@ from dsm_sim.riser.chain import (
 from dsm_sim.riser.connector import ConnectorTable
 from dsm_sim.riser.integrator import ThetaIntegrator
 from dsm_sim.riser.loads import CurrentProfile, SeabedContact, SeaState
+from dsm_sim.riser.module_drag import module_drag_coefficients
 from dsm_sim.riser.params import RiserParams
 from dsm_sim.riser.rotation import frame_from_axis, quaternion_xyzw, transported_frames
 from dsm_sim.riser.statics import Memo, solve_static
@@ -108,8 +109,9 @@ class RiserSystem:
         hose = pipe_bodies(flex, p.ocean, p.slurry)
         self.module_hosts = [min(int(m.arc_position // flex.element_length), n_f - 1)
                              for m in p.modules]
-        for module, host in zip(p.modules, self.module_hosts, strict=True):
-            hose = add_module(hose, host, module, p.ocean)
+        drags = module_drag_coefficients(p.modules, p.module_drag)
+        for module, host, drag in zip(p.modules, self.module_hosts, drags, strict=True):
+            hose = add_module(hose, host, module, p.ocean, drag)
         bodies = BodyTable.concatenate([
             pipe_bodies(rigid, p.ocean, p.slurry), pump_body(p.pump, p.ocean),
             buffer_body(p.buffer, p.ocean), hose,
