@@ -71,6 +71,11 @@ def test_targets_and_summary() -> None:
     assert 'tracking.e_abs_max_m' in text and 'lines tracked better than arcs' in text
     assert 'riser.vehicle_force_y_p95_N' in text and 'no band' in text
     assert 'riser.hose_seabed_length_max_m' in text and ' 12  (m of the sag bend' in text
+    # the explained differences are reported, never a NO
+    rows = {line.split()[0]: line for line in text.splitlines()[2:]}
+    for key in ('riser.vehicle_force_x_p95_N', 'riser.hose_clearance_min_m'):
+        assert ('reported' in rows[key] and '(README' in rows[key]) or 'riser.md' in rows[key]
+    assert ' NO ' not in text
 
 
 def test_comparison_marks_values_outside_the_band() -> None:

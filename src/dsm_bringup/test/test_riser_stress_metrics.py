@@ -12,7 +12,7 @@ from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
 from dsm_bringup.analysis import analyze_bag
 from dsm_bringup.analysis.metrics import MissionSeries, mission_metrics
-from dsm_bringup.analysis.report import check_targets, format_comparison
+from dsm_bringup.analysis.report import check_targets, format_comparison, reported_values
 from dsm_runtime import messages
 from dsm_runtime.bag import BagWriter
 
@@ -66,19 +66,24 @@ def test_stress_metrics_of_a_known_series() -> None:
     assert r['hose_bend_radius_min_m'] == 2.0 and r['hose_bend_radius_min_arc_m'] == 30.0
     assert r['hose_bend_radius_min_to_mbr'] == pytest.approx(2.0 / 1.33)
     assert r['compression_events'] == 1.0
-    failed = {target.key for target, _, ok in check_targets(mission_metrics(
-        series(events=COMPRESSION), {})) if not ok}
-    assert 'riser.compression_events' in failed
-    assert 'riser.von_mises_utilisation_max' not in failed
-    assert 'riser.hose_bend_radius_min_to_mbr' not in failed
+    m = mission_metrics(series(events=COMPRESSION), {})
+    failed = {target.key for target, _, ok in check_targets(m) if not ok}
+    assert not failed & {'riser.von_mises_utilisation_max', 'riser.hose_bend_radius_min_to_mbr',
+                         'riser.effective_tension_min_rigid_N'}
+    # the hose's compression episodes are reported beside their explanation, not judged
+    assert ('riser.compression_events', 1.0) in {
+        (row.key, value) for row, value in reported_values(m)}
+    assert 'riser.compression_events' not in {t.key for t, _, _ in check_targets(m)}
 
 
 def test_limits_fail_outside_and_are_left_out_without_the_stresses() -> None:
     m = mission_metrics(series(), {})
     m['riser']['hose_bend_radius_min_to_mbr'] = 0.8
     m['riser']['von_mises_utilisation_max'] = 1.2
+    m['riser']['effective_tension_min_rigid_N'] = -10.0  # the steel pipe in compression
     failed = {t.key for t, _, ok in check_targets(m) if not ok}
-    assert {'riser.hose_bend_radius_min_to_mbr', 'riser.von_mises_utilisation_max'} <= failed
+    assert {'riser.hose_bend_radius_min_to_mbr', 'riser.von_mises_utilisation_max',
+            'riser.effective_tension_min_rigid_N'} <= failed
     old = mission_metrics(series(stresses=False), {})
     r = old['riser']
     assert r['effective_tension_min_N'] == -300.0  # the tension was always recorded

@@ -10,7 +10,7 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
-from dsm_bringup.analysis.report import check_targets, lines_are_better
+from dsm_bringup.analysis.report import check_targets, lines_are_better, reported_values
 from dsm_runtime.arguments import ros_yaml_load
 
 NOT_METRICS = ('run', 'events', 'plots', 'bag_warnings', 'analysis_s')
@@ -28,6 +28,7 @@ table { border-collapse: collapse; margin: 0.5em 0; }
 th, td { border: 1px solid #ccc; padding: 0.25em 0.6em; text-align: left; }
 td.num { text-align: right; font-family: monospace; }
 tr.ok td.verdict { color: #1a7f37; } tr.out td.verdict { color: #cf222e; font-weight: bold; }
+tr.reported td.verdict { color: #57606a; }
 tr.error td { background: #ffebe9; } tr.warn td { background: #fff8c5; }
 figure { margin: 1em 0; } figure img { max-width: 100%; border: 1px solid #ddd; }
 p.note { color: #555; }
@@ -117,6 +118,13 @@ def _metrics_section(metrics: dict[str, Any]) -> str:
             f'<td class="num">[{target.low:g}, {target.high:g}]</td>'
             f'<td class="verdict">{"yes" if ok else "no"}</td>'
             f'<td>{html.escape(target.paper)}</td></tr>')
+    for row, value in reported_values(metrics):
+        banded.add(row.key)
+        rows.append(
+            f'<tr class="reported"><td>{html.escape(row.key)}</td>'
+            f'<td class="num">{number_html(value)}</td><td class="num">reported</td>'
+            f'<td class="verdict">&ndash;</td>'
+            f'<td>{html.escape(row.paper)}; {html.escape(row.explained)}</td></tr>')
     better = lines_are_better(metrics)
     rows.append(f'<tr class="{"ok" if better else "out"}"><td>lines tracked better than arcs'
                 f'</td><td class="num">{"yes" if better else "no"}</td><td></td>'
