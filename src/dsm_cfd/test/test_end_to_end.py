@@ -1,0 +1,47 @@
+"""One tiny vehicle case end to end through ``dsm cfd vehicle``: one direction, 300
+iterations on 2 MPI ranks; a table row or a reported non-convergence, c_x finite and < 0."""
+
+import os
+import re
+import shutil
+import subprocess
+import sys
+import time
+
+import pytest
+
+pytestmark = [pytest.mark.slow,
+              pytest.mark.skipif(shutil.which('simpleFoam') is None,
+                                 reason='OpenFOAM not installed: apt-get install openfoam')]
+
+
+def test_tiny_vehicle_case_end_to_end(tmp_path):
+    table = tmp_path / 'vehicle_drag_cfd.csv'
+    start = time.monotonic()
+    result = subprocess.run(
+        [sys.executable, '-m', 'dsm_runtime.cli.main', 'cfd', 'vehicle', '--mesh', 'tiny',
+         '--directions', '0', '--speeds', '0.5', '--iterations', '300', '--processes', '2',
+         '--out', str(tmp_path / 'cases'), '--table', str(table)],
+        capture_output=True, text=True, timeout=600, env=dict(os.environ))
+    seconds = time.monotonic() - start
+    print(f'\nend to end: {seconds:.1f} s wall\n{result.stdout}')
+    assert result.returncode == 0, result.stderr
+    progress = result.stdout.splitlines()[0]
+    c_x = float(re.search(r'c_x (\S+),', progress).group(1))
+    assert -5.0 < c_x < 0.0
+    text = table.read_text()
+    data = [ln for ln in text.splitlines() if not ln.startswith('#')]
+    if len(data) == 2:
+        row = dict(zip(data[0].split(','), data[1].split(','), strict=True))
+        assert float(row['c_x']) == pytest.approx(c_x, rel=1e-3)
+        assert float(row['direction_deg']) == 0.0 and int(row['iterations']) <= 300
+        assert 0.0 < float(row['yplus_min']) <= float(row['yplus_mean']) \
+            <= float(row['yplus_max'])
+        assert int(row['cells']) > 1000
+    else:
+        assert '# not converged (rows left out):' in text
+    case = tmp_path / 'cases' / 'vehicle_v0.5_d0'
+    for tool in ('blockMesh', 'surfaceFeatureExtract', 'snappyHexMesh', 'checkMesh',
+                 'decomposePar', 'simpleFoam'):
+        assert (case / f'log.{tool}').is_file()
+    assert (case / 'processor1').is_dir()

@@ -1,0 +1,148 @@
+"""``dsm cfd``: the help, the value lists, and bad input as one line with exit status 2
+(a bad range, a non-closed STL, OpenFOAM missing, a diverged case); the mesh study's
+plumbing on synthetic runs."""
+
+import functools
+import math
+import os
+import shutil
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from dsm_cfd import verb
+from dsm_cfd.case import SolverSpec, domain, write_case
+from dsm_cfd.errors import CfdInputError
+from dsm_cfd.geometry import prism
+from dsm_cfd.pipeline import Outcome
+from dsm_cfd.reduce import Convergence, YPlus
+from dsm_cfd.run import MeshCheck
+from dsm_cfd.stl import Surface, write_stl
+from dsm_cfd.tables import RunRecord
+from dsm_runtime.cli.main import main as dsm_main
+
+needs_openfoam = pytest.mark.skipif(shutil.which('simpleFoam') is None,
+                                    reason='OpenFOAM not installed: apt-get install openfoam')
+
+
+def dsm_cfd(*args, cwd, env=None):
+    return subprocess.run([sys.executable, '-m', 'dsm_runtime.cli.main', 'cfd', *args],
+                          cwd=cwd, capture_output=True, text=True, timeout=120,
+                          env={**os.environ, **(env or {})})
+
+
+def one_line(result):
+    assert result.returncode == 2, result.stderr
+    assert 'Traceback' not in result.stderr
+    lines = result.stderr.splitlines()
+    assert len(lines) == 1, result.stderr
+    return lines[0]
+
+
+def test_help_lists_the_cases(tmp_path):
+    result = dsm_cfd('--help', cwd=tmp_path)
+    assert result.returncode == 0
+    for what in ('vehicle', 'turning', 'module', 'stl', 'mesh-study'):
+        assert what in result.stdout
+
+
+def test_value_lists_and_ranges():
+    assert verb.parse_values(['0:180:45'], '--directions', 0, 180) == (0, 45, 90, 135, 180)
+    assert verb.parse_values(['90', '0:30:15', '30'], '--d', 0, 180) == (0, 15, 30, 90)
+    assert verb.parse_values(['0:1:0.1'], '--d', 0, 1)[-1] == 1.0
+    with pytest.raises(CfdInputError, match="'1:0:1': STOP is below START"):
+        verb.parse_values(['1:0:1'], '--d', 0, 180)
+    with pytest.raises(CfdInputError, match='--speeds: 0 is not > 0'):
+        verb.parse_values(['0'], '--speeds', 0, math.inf, positive=True)
+
+
+@pytest.mark.parametrize('args, message', [
+    (['vehicle', '--directions', '0:180:0'], "--directions: '0:180:0': the step must be > 0"),
+    (['vehicle', '--directions', '200'], '--directions: 200 is not in 0..180'),
+    (['vehicle', '--speeds', 'fast'], "--speeds: 'fast' is not a number or START:STOP:STEP"),
+    (['turning', '--turn-rates', '-0.1'], '--turn-rates: -0.1 is not > 0 and <= inf'),
+    (['vehicle', '--processes', '0'], '--processes: must be >= 1, got 0'),
+    (['module', '--speed', '-1'], '--speed: must be > 0, got -1'),
+])
+def test_bad_values_are_one_line_and_exit_2(tmp_path, args, message):
+    assert one_line(dsm_cfd(*args, cwd=tmp_path)) == f'dsm cfd: {message}'
+
+
+def test_a_non_closed_stl_is_one_line_and_exit_2(tmp_path):
+    block = prism('hull', np.array([[0, 0], [1, 0], [1, 1], [0, 1]], dtype=float), 1.0)
+    write_stl(tmp_path / 'hull.stl', [Surface('hull', block.vertices, block.faces[2:])])
+    line = one_line(dsm_cfd('stl', 'hull.stl', cwd=tmp_path))
+    assert line == "dsm cfd: 'hull.stl': not closed: 4 edges belong to one face only"
+    assert not (tmp_path / 'bags').exists()
+
+
+def test_missing_openfoam_is_one_line_and_exit_2(tmp_path):
+    empty = tmp_path / 'bin'
+    empty.mkdir()
+    line = one_line(dsm_cfd('vehicle', '--mesh', 'tiny', '--directions', '0', '--speeds',
+                            '0.5', cwd=tmp_path, env={'PATH': str(empty)}))
+    assert line == ("dsm cfd: OpenFOAM not found (simpleFoam not on PATH): install Debian's "
+                    "openfoam package: apt-get install openfoam")
+    assert not (tmp_path / 'bags').exists()
+
+
+def test_a_bad_parameter_file_is_one_line_and_exit_2(tmp_path):
+    config = tmp_path / 'vehicle.yaml'
+    config.write_text('sim:\n  ros__parameters:\n    vehicle:\n      width: -1.0\n')
+    line = one_line(dsm_cfd('vehicle', '--config', str(config), cwd=tmp_path))
+    assert line.startswith("dsm cfd: parameter 'vehicle.width' must be")
+
+
+@needs_openfoam
+@pytest.mark.slow
+def test_a_diverged_case_is_reported_in_the_table_then_one_line_and_exit_2(
+        tmp_path, monkeypatch, capsys):
+    # over-relaxation far beyond 1 makes simpleFoam blow up within a few iterations
+    monkeypatch.setattr(verb, 'SolverSpec', functools.partial(SolverSpec, relax_u=1.9,
+                                                              relax_turbulence=1.9))
+    table = tmp_path / 'drag.csv'
+    status = dsm_main(['cfd', 'vehicle', '--mesh', 'tiny', '--directions', '0', '--speeds',
+                       '0.5', '--iterations', '50', '--out', str(tmp_path / 'cases'),
+                       '--table', str(table)])
+    err = capsys.readouterr().err.splitlines()
+    assert status == 2 and len(err) == 1
+    assert err[0].startswith("dsm cfd: case 'speed 0.5 m/s, direction 0 deg': simpleFoam "
+                             'diverged at iteration ')
+    assert "log.simpleFoam')" in err[0]
+    text = table.read_text()
+    assert '# not converged (rows left out):' in text and 'diverged at iteration' in text
+    assert text.splitlines()[-1].startswith('speed,reynolds,direction_deg,c_x')  # no rows
+
+
+def test_mesh_study_runs_three_meshes_refined_by_one_and_a_half(tmp_path, monkeypatch,
+                                                                capsys):
+    """The runs replaced by synthetic ones whose c_x converges with order 2 in the cell
+    size: the study recovers it from the cell counts."""
+
+    def fake_run(directory, spec, coefficients, limits, label):
+        case = write_case(directory, spec)
+        size = spec.mesh.base_cell * spec.body.length
+        cells = round(domain(spec).volume / size**3)
+        h = (domain(spec).volume / cells) ** (1.0 / 3.0)
+        values = {'c_x': -0.9 - 0.05 * h**2, 'c_y': 0.001 * h, 'c_n': 0.01 + 0.001 * h}
+        record = RunRecord(label, cells, YPlus(30.0, 300.0, 900.0), 300,
+                           Convergence(True, '', {'U': 1e-4}, 0.001, 0.01), values)
+        return Outcome(case, MeshCheck(cells, ()), 'v1912', record, 0.1, None)
+
+    monkeypatch.setattr(verb, 'run_and_reduce', fake_run)
+    table = tmp_path / 'study.csv'
+    status = dsm_main(['cfd', 'mesh-study', '--mesh', 'tiny', '--out', str(tmp_path / 'c'),
+                       '--table', str(table)])
+    assert status == 0
+    out = capsys.readouterr().out
+    assert 'mesh tiny/1.5' in out and 'mesh tiny/2.25' in out
+    rows = {ln.split(',')[0]: ln.split(',') for ln in table.read_text().splitlines()
+            if not ln.startswith('#')}
+    c_x = rows['c_x']
+    assert c_x[9] == 'monotonic'
+    assert float(c_x[10]) == pytest.approx(2.0, rel=1e-6)
+    assert float(c_x[11]) == pytest.approx(-0.9, rel=1e-6)
+    assert float(c_x[5]) / float(c_x[4]) == pytest.approx(1.5, rel=0.02)
+    assert len(list((tmp_path / 'c').iterdir())) == 3
