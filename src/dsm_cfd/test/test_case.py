@@ -4,7 +4,6 @@ blockMesh + snappyHexMesh + checkMesh mesh a tiny vehicle case to 'Mesh OK'."""
 
 import dataclasses
 import math
-import shutil
 import subprocess
 
 import numpy as np
@@ -26,9 +25,6 @@ from dsm_cfd.run import mesh_case, openfoam_environment, solve_case
 from dsm_cfd.stl import read_stl
 from dsm_sim.riser.params import ModuleParams
 from dsm_sim.vehicle_params import VehicleParams
-
-needs_openfoam = pytest.mark.skipif(shutil.which('simpleFoam') is None,
-                                    reason='OpenFOAM not installed: apt-get install openfoam')
 
 VEHICLE = vehicle_body(VehicleParams())
 MODULE = module_body(ModuleParams(buoyancy=1.0, arc_position=0.0, mass_in_air=1.0,
@@ -161,7 +157,7 @@ def test_bad_specs_are_refused():
         CaseSpec(VEHICLE, MESHES['tiny'], FlowSpec(), processes=0)
 
 
-@needs_openfoam
+@pytest.mark.openfoam
 @pytest.mark.parametrize('flow', [FlowSpec(), FlowSpec(turn_rate=0.1),
                                   FlowSpec(boundary_layer=3.0)], ids=['simple', 'srf', 'log'])
 def test_foam_dictionary_parses_every_generated_dictionary(tmp_path, flow):
@@ -176,7 +172,7 @@ def test_foam_dictionary_parses_every_generated_dictionary(tmp_path, flow):
         assert done.returncode == 0, f'{path}: {done.stdout[-500:]} {done.stderr[-500:]}'
 
 
-@needs_openfoam
+@pytest.mark.openfoam
 @pytest.mark.slow
 def test_tiny_vehicle_mesh_is_ok(tmp_path):
     case = write_case(tmp_path, CaseSpec(VEHICLE, MESHES['tiny'], FlowSpec()))
@@ -189,7 +185,7 @@ def test_tiny_vehicle_mesh_is_ok(tmp_path):
     assert 'body' in boundary and 'seabed' in boundary
 
 
-@needs_openfoam
+@pytest.mark.openfoam
 @pytest.mark.slow
 @pytest.mark.parametrize('flow', [FlowSpec(turn_rate=0.1), FlowSpec(boundary_layer=3.0)],
                          ids=['srf', 'log'])

@@ -3,16 +3,13 @@ iterations on 2 MPI ranks; a table row or a reported non-convergence, c_x finite
 
 import os
 import re
-import shutil
 import subprocess
 import sys
 import time
 
 import pytest
 
-pytestmark = [pytest.mark.slow,
-              pytest.mark.skipif(shutil.which('simpleFoam') is None,
-                                 reason='OpenFOAM not installed: apt-get install openfoam')]
+pytestmark = [pytest.mark.slow, pytest.mark.openfoam]
 
 
 def test_tiny_vehicle_case_end_to_end(tmp_path):

@@ -1,7 +1,6 @@
 """Running the tools: the one-line errors (OpenFOAM missing, a tool failing, a diverged
 solver) and the parsing of checkMesh's summary, the iterations and the version banner."""
 
-import shutil
 
 import pytest
 
@@ -15,9 +14,6 @@ from dsm_cfd.run import (
     run_tool,
     solver_iterations,
 )
-
-needs_openfoam = pytest.mark.skipif(shutil.which('simpleFoam') is None,
-                                    reason='OpenFOAM not installed: apt-get install openfoam')
 
 BANNER = '''/*---------------------------------------------------------------------------*\\
 | =========                 |                                                 |
@@ -97,7 +93,7 @@ def test_missing_openfoam_is_one_line_with_the_install_hint(monkeypatch, tmp_pat
                               "openfoam package: apt-get install openfoam")
 
 
-@needs_openfoam
+@pytest.mark.openfoam
 def test_a_failing_tool_names_itself_its_log_and_the_error(tmp_path):
     (tmp_path / 'system').mkdir()
     with pytest.raises(ToolError) as err:

@@ -5,7 +5,6 @@ plumbing on synthetic runs."""
 import functools
 import math
 import os
-import shutil
 import subprocess
 import sys
 
@@ -22,9 +21,6 @@ from dsm_cfd.run import MeshCheck
 from dsm_cfd.stl import Surface, write_stl
 from dsm_cfd.tables import RunRecord
 from dsm_runtime.cli.main import main as dsm_main
-
-needs_openfoam = pytest.mark.skipif(shutil.which('simpleFoam') is None,
-                                    reason='OpenFOAM not installed: apt-get install openfoam')
 
 
 def dsm_cfd(*args, cwd, env=None):
@@ -95,7 +91,7 @@ def test_a_bad_parameter_file_is_one_line_and_exit_2(tmp_path):
     assert line.startswith("dsm cfd: parameter 'vehicle.width' must be")
 
 
-@needs_openfoam
+@pytest.mark.openfoam
 @pytest.mark.slow
 def test_a_diverged_case_is_reported_in_the_table_then_one_line_and_exit_2(
         tmp_path, monkeypatch, capsys):
