@@ -18,7 +18,7 @@ import pytest
 from packaging.requirements import Requirement
 
 REPO = Path(__file__).resolve().parents[1]
-PACKAGES = ('src/dsm_runtime', 'src/dsm_sim', 'src/dsm_control', 'src/dsm_bringup',
+PACKAGES = ('src/dsm_runtime', 'src/dsm_sim', 'src/dsm_control', 'src/dsm_bringup', 'src/dsm_cfd',
             'examples/dsm_example_controller')
 WORKSPACE = {Path(p).name for p in PACKAGES} | {'dsm_interfaces'}
 # module -> (PyPI distribution or None where only ROS ships it, rosdep key)

@@ -104,7 +104,6 @@ class VehicleOutputs:
     shear_force_lat: FloatArray
 
 
-
 def drag_table(p: VehicleParams) -> DragTable | DirectionalDragTable:
     """The fluid-resistance table ``vehicle.drag_source`` selects: the handbook grid
     (``drag_table``) or CFD's translation and turning tables (``cfd_drag_table``,
