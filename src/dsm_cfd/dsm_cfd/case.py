@@ -43,7 +43,7 @@ import numpy as np
 from .errors import CfdInputError
 from .foamdict import Entries, Named, Quoted, foam_file, uniform
 from .geometry import Body
-from .stl import write_stl
+from .stl import stl_text
 
 BODY = 'body'  # the body's patch (and STL solid)
 FORCES = 'forces'  # the forces function object: postProcessing/forces/0/
@@ -278,16 +278,31 @@ def write_case(directory: Path, spec: CaseSpec) -> Case:
     """Write every file of the case into ``directory`` (created); the initial fields go to
     0.orig (copied to 0 after meshing, as snappyHexMesh would rewrite 0)."""
     box = domain(spec)
-    files = case_files(spec, box)
     directory.mkdir(parents=True, exist_ok=True)
-    for relative, text in files.items():
+    for relative, text in all_files(spec, box).items():
         path = directory / relative
         path.parent.mkdir(parents=True, exist_ok=True)
         path.write_text(text, encoding='ascii')
-    surface = spec.body.surface.rotated_z(spec.rotation_deg).renamed(BODY)
-    (directory / 'constant' / 'triSurface').mkdir(parents=True, exist_ok=True)
-    write_stl(directory / 'constant' / 'triSurface' / f'{BODY}.stl', [surface])
     return Case(directory, spec, box)
+
+
+def written_case(directory: Path, spec: CaseSpec) -> Case | None:
+    """The case ``directory`` already holds, if every file ``write_case`` would write there
+    is there with the same text (the same body, mesh, flow and solver); else None."""
+    box = domain(spec)
+    for relative, text in all_files(spec, box).items():
+        try:
+            if (directory / relative).read_text(encoding='ascii') != text:
+                return None
+        except (OSError, UnicodeDecodeError):
+            return None
+    return Case(directory, spec, box)
+
+
+def all_files(spec: CaseSpec, box: Domain) -> dict[str, str]:
+    """``case_files`` and the body's surface, placed in the domain."""
+    surface = spec.body.surface.rotated_z(spec.rotation_deg).renamed(BODY)
+    return {**case_files(spec, box), f'constant/triSurface/{BODY}.stl': stl_text([surface])}
 
 
 def case_files(spec: CaseSpec, box: Domain) -> dict[str, str]:

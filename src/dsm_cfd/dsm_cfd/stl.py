@@ -109,6 +109,11 @@ def join(name: str, surfaces: Sequence[Surface]) -> Surface:
 
 def write_stl(path: Path, surfaces: Sequence[Surface]) -> None:
     """An ASCII STL with one ``solid NAME ... endsolid NAME`` block per surface."""
+    path.write_text(stl_text(surfaces), encoding='ascii')
+
+
+def stl_text(surfaces: Sequence[Surface]) -> str:
+    """The text of ``write_stl``."""
     lines: list[str] = []
     for surface in surfaces:
         lines.append(f'solid {surface.name}')
@@ -122,7 +127,7 @@ def write_stl(path: Path, surfaces: Sequence[Surface]) -> None:
             lines.append('    endloop')
             lines.append('  endfacet')
         lines.append(f'endsolid {surface.name}')
-    path.write_text('\n'.join(lines) + '\n', encoding='ascii')
+    return '\n'.join(lines) + '\n'
 
 
 def read_stl(path: Path) -> tuple[Surface, ...]:

@@ -246,8 +246,9 @@ class _Settings:
         verdict = ('converged' if record.convergence.converged
                    else f'not converged: {record.convergence.reason}')
         checks = '' if outcome.mesh.ok else f", checkMesh failed: {'; '.join(outcome.mesh.failed)}"
+        took = 'finished before, reused' if outcome.reused else f'{outcome.seconds:.0f} s'
         print(f'{label}: {record.cells} cells{checks}, {record.iterations} iterations, '
-              f'{values}; {verdict} ({outcome.seconds:.0f} s, {self.out / name})', flush=True)
+              f'{values}; {verdict} ({took}, {self.out / name})', flush=True)
         return outcome
 
     def provenance(self, body: Body, flow: FlowSpec, reference: bool = True) -> Provenance:

@@ -42,3 +42,39 @@ def test_tiny_vehicle_case_end_to_end(tmp_path):
                  'decomposePar', 'simpleFoam'):
         assert (case / f'log.{tool}').is_file()
     assert (case / 'processor1').is_dir()
+
+
+def test_the_same_command_reuses_a_finished_run_and_a_changed_one_runs_again(tmp_path,
+                                                                             monkeypatch,
+                                                                             capsys):
+    """A table or study stopped half way resumes: a case directory that holds the same case
+    run to its end is reduced again without OpenFOAM; one whose settings changed is run."""
+    from dsm_cfd import pipeline
+    from dsm_runtime.cli.main import main as dsm_main
+
+    args = ['cfd', 'vehicle', '--mesh', 'tiny', '--directions', '0', '--speeds', '0.5',
+            '--iterations', '120', '--window', '60', '--processes', '2',
+            '--out', str(tmp_path / 'cases')]
+    assert dsm_main([*args, '--table', str(tmp_path / 'first.csv')]) == 0
+    first = capsys.readouterr().out.splitlines()[0]
+
+    def refuse(*_args: object, **_kwargs: object) -> None:
+        raise AssertionError('OpenFOAM ran for a finished case')
+
+    with monkeypatch.context() as patch:
+        patch.setattr(pipeline, 'mesh_case', refuse)
+        patch.setattr(pipeline, 'solve_case', refuse)
+        assert dsm_main([*args, '--table', str(tmp_path / 'again.csv')]) == 0
+    again = capsys.readouterr().out.splitlines()[0]
+    assert 'finished before, reused' in again
+    assert again.split(';')[0] == first.split(';')[0]  # the same cells and coefficients
+
+    def rows(name: str) -> list[str]:
+        return [ln for ln in (tmp_path / name).read_text().splitlines()
+                if not ln.startswith('#')]
+
+    assert rows('again.csv') == rows('first.csv')
+    changed = [('100' if a == '120' else a) for a in args]  # fewer iterations: another case
+    changed += ['--table', str(tmp_path / 'changed.csv')]
+    assert dsm_main(changed) == 0
+    assert 'reused' not in capsys.readouterr().out
