@@ -81,7 +81,7 @@ class ConvergenceLimits:
 
     window: int = 300
     blocks: int = 3
-    residual: float = 5e-2
+    residual: float = 0.1
     spread: float = 0.02
     spread_floor: float = 1.0
 

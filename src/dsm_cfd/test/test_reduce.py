@@ -171,7 +171,7 @@ def test_diverging_history_and_high_residuals_are_not_converged():
                     vehicle_coefficients())
     reason = result.convergence.reason
     assert not result.convergence.converged
-    assert 'U residual 0.299 above 0.05' in reason and 'c_x block means' in reason
+    assert 'U residual 0.299 above 0.1' in reason and 'c_x block means' in reason
     blown = force.copy()
     blown[-1, 0] = np.nan
     nan = reduce(history(blown, np.zeros((n, 3))), residuals(n), 0.0, vehicle_coefficients())
