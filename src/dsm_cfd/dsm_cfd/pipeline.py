@@ -6,6 +6,7 @@ anything: the same command resumes a table or a study that was stopped."""
 
 from __future__ import annotations
 
+import shutil
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -50,14 +51,17 @@ class Outcome:
 
 def run_and_reduce(directory: Path, spec: CaseSpec, coefficients: Sequence[Coefficient],
                    limits: ConvergenceLimits, label: str) -> Outcome:
-    """Write the case into ``directory``, run it, reduce it to ``coefficients``; or, where
-    ``directory`` holds this case run to its end (``finished_run``), reduce that."""
+    """Write the case into ``directory`` (anything there before removed), run it, reduce it
+    to ``coefficients``; or, where ``directory`` holds this case run to its end
+    (``finished_run``), reduce that."""
     start = time.monotonic()
     finished = finished_run(directory, spec)
     if finished is not None:
         case, mesh, version = finished
     else:
         require_openfoam(spec.application, spec.processes)
+        if directory.exists():  # an older or unfinished run of this case: its outputs would
+            shutil.rmtree(directory)  # stay beside the new ones (OpenFOAM writes force_0.dat)
         case = write_case(directory, spec)
         mesh, version = mesh_case(case)
         try:

@@ -77,4 +77,8 @@ def test_the_same_command_reuses_a_finished_run_and_a_changed_one_runs_again(tmp
     changed = [('100' if a == '120' else a) for a in args]  # fewer iterations: another case
     changed += ['--table', str(tmp_path / 'changed.csv')]
     assert dsm_main(changed) == 0
-    assert 'reused' not in capsys.readouterr().out
+    rerun = capsys.readouterr().out.splitlines()[0]
+    assert 'reused' not in rerun and ', 100 iterations,' in rerun
+    # the older run's outputs went with it (OpenFOAM would have written force_0.dat beside)
+    forces = tmp_path / 'cases' / 'vehicle_v0.5_d0' / 'postProcessing' / 'forces' / '0'
+    assert sorted(p.name for p in forces.iterdir()) == ['force.dat', 'moment.dat']
