@@ -6,6 +6,7 @@ anything: the same command resumes a table or a study that was stopped."""
 
 from __future__ import annotations
 
+import re
 import shutil
 import time
 from collections.abc import Sequence
@@ -32,6 +33,9 @@ from .run import (
     solve_case,
 )
 from .tables import RunRecord
+
+# what a function object names its file when one of the plain name is there already
+_RENAMED = re.compile(r'.+_\d+\.dat')
 
 
 @dataclass(frozen=True)
@@ -96,4 +100,6 @@ def finished_run(directory: Path, spec: CaseSpec) -> tuple[Case, MeshCheck, str]
         return None
     if 'End' not in (line.strip() for line in solver.splitlines()[-4:]):
         return None  # 'End', then in parallel 'Finalising parallel run'
+    if any(_RENAMED.fullmatch(path.name) for path in (directory / 'postProcessing').rglob('*')):
+        return None  # a run on top of an older one's outputs: force_0.dat beside force.dat
     return case, mesh, openfoam_version(banner)
