@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import bisect
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
@@ -22,6 +23,7 @@ from .validation import ParameterError
 COLUMNS = ("speed", "turn_rate", "c_x", "c_y", "c_n")
 DIRECTIONAL_COLUMNS = ("speed", "direction_deg", "c_x", "c_y", "c_n")
 TURNING_COLUMNS = ("turn_rate", "c_n")
+Grid = tuple[tuple[float, ...], ...]  # coefficients [speed][second axis]
 
 
 class DragTableError(ParameterError):
@@ -69,34 +71,15 @@ class DragTable:
         """Read a CSV file: '#' comment lines, a header naming the columns
         speed, turn_rate, c_x, c_y, c_n, one row per grid point of a full grid."""
         path = Path(path)
-        values = read_columns(path, COLUMNS, f"drag table '{path}'", DragTableError)
-        grid: dict[tuple[float, float], tuple[float, float, float]] = {}
-        for n, vals in enumerate(values.tolist(), start=1):
+        where = f"drag table '{path}'"
+
+        def check(n: int, vals: list[float]) -> None:
             if not all(math.isfinite(v) and v >= 0.0 for v in vals):
-                raise DragTableError(
-                    f"drag table '{path}': data row {n} has a negative or non-finite value"
-                )
-            key = (vals[0], vals[1])
-            if key in grid:
-                raise DragTableError(
-                    f"drag table '{path}': grid point speed={key[0]}, turn_rate={key[1]} twice"
-                )
-            grid[key] = (vals[2], vals[3], vals[4])
-        if not grid:
-            raise DragTableError(f"drag table '{path}': no data rows")
-        speeds = tuple(sorted({k[0] for k in grid}))
-        rates = tuple(sorted({k[1] for k in grid}))
-        absent = [(s, r) for s in speeds for r in rates if (s, r) not in grid]
-        if absent:
-            s, r = absent[0]
-            raise DragTableError(
-                f"drag table '{path}': not a full grid, no row for speed={s}, turn_rate={r}"
-            )
+                raise DragTableError(f"{where}: data row {n} has a negative or non-finite value")
 
-        def column(k: int) -> tuple[tuple[float, ...], ...]:
-            return tuple(tuple(grid[(s, r)][k] for r in rates) for s in speeds)
-
-        return cls(speeds, rates, column(0), column(1), column(2))
+        speeds, rates, columns = _full_grid(
+            read_columns(path, COLUMNS, where, DragTableError), where, "turn_rate", check)
+        return cls(speeds, rates, *columns)
 
     def coefficients(self, speed: float, turn_rate: float) -> tuple[float, float, float]:
         """(c_x, c_y, c_n) at relative speed ``speed`` and |turn rate| ``turn_rate``."""
@@ -153,38 +136,25 @@ class DirectionalDragTable:
         further columns (the CFD runs' provenance) are ignored."""
         path, turning_path = Path(path), Path(turning_path)
         where = f"drag table '{path}'"
-        values = read_columns(path, DIRECTIONAL_COLUMNS, where, DragTableError)
-        grid: dict[tuple[float, float], tuple[float, float, float]] = {}
-        for n, vals in enumerate(values.tolist(), start=1):
+
+        def check(n: int, vals: list[float]) -> None:
             if not all(math.isfinite(v) for v in vals) or vals[0] < 0.0:
                 raise DragTableError(f"{where}: data row {n} has a negative speed or a "
                                      "non-finite value")
             if not 0.0 <= vals[1] <= 180.0:
                 raise DragTableError(f"{where}: data row {n}: direction_deg {vals[1]} is not "
                                      "in 0..180 (the other side is mirrored)")
-            key = (vals[0], vals[1])
-            if key in grid:
-                raise DragTableError(f"{where}: grid point speed={key[0]}, "
-                                     f"direction_deg={key[1]} twice")
-            grid[key] = (vals[2], vals[3], vals[4])
-        if not grid:
-            raise DragTableError(f"{where}: no data rows")
-        speeds = tuple(sorted({k[0] for k in grid}))
-        directions = tuple(sorted({k[1] for k in grid}))
-        if directions[0] != 0.0 or directions[-1] != 180.0:
-            raise DragTableError(f"{where}: the directions must run from 0 to 180 deg, got "
-                                 f"{directions[0]}..{directions[-1]}")
-        absent = [(v, b) for v in speeds for b in directions if (v, b) not in grid]
-        if absent:
-            v, b = absent[0]
-            raise DragTableError(f"{where}: not a full grid, no row for speed={v}, "
-                                 f"direction_deg={b}")
 
-        def column(k: int) -> tuple[tuple[float, ...], ...]:
-            return tuple(tuple(grid[(v, b)][k] for b in directions) for v in speeds)
+        def check_directions(directions: tuple[float, ...]) -> None:
+            if directions[0] != 0.0 or directions[-1] != 180.0:
+                raise DragTableError(f"{where}: the directions must run from 0 to 180 deg, "
+                                     f"got {directions[0]}..{directions[-1]}")
 
+        speeds, directions, columns = _full_grid(
+            read_columns(path, DIRECTIONAL_COLUMNS, where, DragTableError), where,
+            "direction_deg", check, check_directions)
         rates, c_turn = _turning_table(turning_path)
-        return cls(speeds, directions, column(0), column(1), column(2), rates, c_turn)
+        return cls(speeds, directions, *columns, rates, c_turn)
 
     def coefficients(self, speed: float, direction_deg: float) -> tuple[float, float, float]:
         """(c_x, c_y, c_n) in translation at ``speed`` and direction (deg, any sign)."""
@@ -216,6 +186,37 @@ class DirectionalDragTable:
             pressure * length * length * c_n
             - q * length * length * self.turning(yaw_rate) * end_speed * abs(end_speed),
         )
+
+
+def _full_grid(values: np.ndarray, where: str, axis: str,
+               check: Callable[[int, list[float]], None],
+               check_axis: Callable[[tuple[float, ...]], None] | None = None,
+               ) -> tuple[tuple[float, ...], tuple[float, ...], tuple[Grid, Grid, Grid]]:
+    """The speeds, the second axis and the (c_x, c_y, c_n) grids of a table's rows
+    (speed, ``axis``, c_x, c_y, c_n): each row passed to ``check``, no grid point twice, the
+    axis to ``check_axis``, every point of the full grid there; one line naming ``where``."""
+    grid: dict[tuple[float, float], tuple[float, float, float]] = {}
+    for n, vals in enumerate(values.tolist(), start=1):
+        check(n, vals)
+        key = (vals[0], vals[1])
+        if key in grid:
+            raise DragTableError(f"{where}: grid point speed={key[0]}, {axis}={key[1]} twice")
+        grid[key] = (vals[2], vals[3], vals[4])
+    if not grid:
+        raise DragTableError(f"{where}: no data rows")
+    speeds = tuple(sorted({k[0] for k in grid}))
+    second = tuple(sorted({k[1] for k in grid}))
+    if check_axis is not None:
+        check_axis(second)
+    absent = [(v, b) for v in speeds for b in second if (v, b) not in grid]
+    if absent:
+        v, b = absent[0]
+        raise DragTableError(f"{where}: not a full grid, no row for speed={v}, {axis}={b}")
+
+    def column(k: int) -> Grid:
+        return tuple(tuple(grid[(v, b)][k] for b in second) for v in speeds)
+
+    return speeds, second, (column(0), column(1), column(2))
 
 
 def _turning_table(path: Path) -> tuple[tuple[float, ...], tuple[float, ...]]:
