@@ -181,6 +181,14 @@ class SolverSpec:
             raise CfdInputError(f'iterations must be >= 1, got {self.iterations}')
 
 
+TURNING_SOLVER = SolverSpec(iterations=2000, relax_u=0.6, relax_turbulence=0.5)
+"""The rotating-frame case's settings. At the translation's 0.9 / 0.7 SRFSimpleFoam's
+residuals level out at p 0.12 and Urel 0.22 (tiny and coarse meshes, 0.1 rad/s) and the
+moment swings by 20 %. At 0.6 / 0.5 they fall below 1e-2 and 1e-4; the moment settles
+slowly: on the coarse mesh it drifts by 2 % over iterations 1200-1500 and by 0.4 % over
+2700-3000."""
+
+
 @dataclass(frozen=True)
 class CaseSpec:
     """One run: a body in a flow on a mesh, solved on ``processes`` MPI ranks."""

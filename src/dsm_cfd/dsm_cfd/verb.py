@@ -21,7 +21,16 @@ from pathlib import Path
 
 from dsm_sim.riser.params import ModuleParams
 
-from .case import MESHES, REFINEMENT, CaseSpec, FlowSpec, MeshSpec, SolverSpec, domain
+from .case import (
+    MESHES,
+    REFINEMENT,
+    TURNING_SOLVER,
+    CaseSpec,
+    FlowSpec,
+    MeshSpec,
+    SolverSpec,
+    domain,
+)
 from .config import config_files, module_params, vehicle_params
 from .errors import CfdError, CfdInputError
 from .geometry import Body, module_body, stl_body, vehicle_body
@@ -60,9 +69,10 @@ class CfdVerb:
                             help='mesh preset (default fine; tiny is for tests)')
         common.add_argument('--processes', default='1', metavar='N',
                             help='MPI ranks per case (default 1)')
-        common.add_argument('--iterations', default=str(SolverSpec().iterations),
-                            metavar='N', help='SIMPLEC iterations at most (default '
-                                              f'{SolverSpec().iterations})')
+        common.add_argument('--iterations', default=None, metavar='N',
+                            help='SIMPLEC iterations at most (default '
+                                 f'{SolverSpec().iterations}, turning '
+                                 f'{TURNING_SOLVER.iterations})')
         common.add_argument('--window', default=str(ConvergenceLimits().window), metavar='N',
                             help='iterations averaged for the coefficients (default '
                                  f'{ConvergenceLimits().window})')
@@ -185,7 +195,9 @@ def _count(text: str, option: str, least: int) -> int:
 
 def _run(args: argparse.Namespace) -> int:
     processes = _count(args.processes, '--processes', 1)
-    solver = SolverSpec(iterations=_count(args.iterations, '--iterations', 1))
+    default = TURNING_SOLVER if args.what == 'turning' else SolverSpec()
+    solver = (default if args.iterations is None
+              else replace(default, iterations=_count(args.iterations, '--iterations', 1)))
     limits = ConvergenceLimits(window=_count(args.window, '--window', 2))
     out = args.out or Path('bags') / 'cfd' / args.what
     files = config_files(args.config or [])
@@ -270,6 +282,8 @@ class _Settings:
             + (f'log-law layer {flow.boundary_layer:g} m' if flow.boundary_layer > 0
                else 'uniform'),
             f'solver: k-omega SST, SIMPLEC, {self.solver.iterations} iterations at most, '
+            f'under-relaxation U {self.solver.relax_u:g}, k and omega '
+            f'{self.solver.relax_turbulence:g}, '
             f'{self.processes} process(es); converged: over the last '
             f'{self.limits.window} iterations, initial residuals averaged <= '
             f'{self.limits.residual:g} and the means of {self.limits.blocks} blocks within '

@@ -142,3 +142,28 @@ def test_mesh_study_runs_three_meshes_refined_by_one_and_a_half(tmp_path, monkey
     assert float(c_x[11]) == pytest.approx(-0.9, rel=1e-6)
     assert float(c_x[5]) / float(c_x[4]) == pytest.approx(1.5, rel=0.02)
     assert len(list((tmp_path / 'c').iterdir())) == 3
+
+
+@pytest.mark.parametrize('args, iterations, relax', [
+    (['turning', '--turn-rates', '0.1'], 2000, (0.6, 0.5)),
+    (['turning', '--turn-rates', '0.1', '--iterations', '700'], 700, (0.6, 0.5)),
+    (['vehicle', '--directions', '0', '--speeds', '0.5'], 1000, (0.9, 0.7)),
+])
+def test_turning_runs_the_rotating_frames_solver_settings(tmp_path, monkeypatch, args,
+                                                          iterations, relax):
+    seen = []
+
+    def fake_run(directory, spec, coefficients, limits, label):
+        seen.append(spec.solver)
+        record = RunRecord(label, 1000, YPlus(30.0, 300.0, 900.0), spec.solver.iterations,
+                           Convergence(True, '', {'U': 1e-4}, 0.001, 0.01),
+                           {c.name: 0.1 for c in coefficients})
+        return Outcome(write_case(directory, spec), MeshCheck(1000, ()), 'v1912', record,
+                       0.1, None)
+
+    monkeypatch.setattr(verb, 'run_and_reduce', fake_run)
+    assert dsm_main(['cfd', *args, '--mesh', 'tiny', '--out', str(tmp_path / 'c')]) == 0
+    assert [(s.iterations, s.relax_u, s.relax_turbulence) for s in seen] == [
+        (iterations, *relax)]
+    table = next((tmp_path / 'c').glob('*.csv')).read_text()
+    assert f'under-relaxation U {relax[0]:g}, k and omega {relax[1]:g}' in table
