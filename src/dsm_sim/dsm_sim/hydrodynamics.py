@@ -133,7 +133,10 @@ class DirectionalDragTable:
     def from_csv(cls, path: str | Path, turning_path: str | Path) -> DirectionalDragTable:
         """Read the translation table (columns speed, direction_deg, c_x, c_y, c_n: a full
         grid with directions from 0 to 180 deg) and the turning table (turn_rate, c_n);
-        further columns (the CFD runs' provenance) are ignored."""
+        further columns (the CFD runs' provenance) are ignored. The vehicle is symmetric
+        port to starboard, so c_y and c_n, odd in the direction, are 0 at 0 and 180 deg:
+        those of the table there (a CFD mesh's asymmetry, 0.02 % and 0.2 % of the drag for
+        the default vehicle) are set to 0, else a straight run would yaw."""
         path, turning_path = Path(path), Path(turning_path)
         where = f"drag table '{path}'"
 
@@ -154,7 +157,9 @@ class DirectionalDragTable:
             read_columns(path, DIRECTIONAL_COLUMNS, where, DragTableError), where,
             "direction_deg", check, check_directions)
         rates, c_turn = _turning_table(turning_path)
-        return cls(speeds, directions, *columns, rates, c_turn)
+        c_x, c_y, c_n = columns
+        return cls(speeds, directions, c_x, _zero_on_the_axis(c_y), _zero_on_the_axis(c_n),
+                   rates, c_turn)
 
     def coefficients(self, speed: float, direction_deg: float) -> tuple[float, float, float]:
         """(c_x, c_y, c_n) in translation at ``speed`` and direction (deg, any sign)."""
@@ -186,6 +191,11 @@ class DirectionalDragTable:
             pressure * length * length * c_n
             - q * length * length * self.turning(yaw_rate) * end_speed * abs(end_speed),
         )
+
+
+def _zero_on_the_axis(grid: Grid) -> Grid:
+    """``grid`` (speed by direction 0..180 deg) with its first and last directions 0."""
+    return tuple((0.0, *row[1:-1], 0.0) for row in grid)
 
 
 def _full_grid(values: np.ndarray, where: str, axis: str,

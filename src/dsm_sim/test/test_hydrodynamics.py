@@ -102,8 +102,29 @@ def directional_files(tmp_path, f, speeds=(0.25, 1.0), directions=range(0, 181, 
 
 
 def smooth(v, b):
-    """Coefficients linear in speed and direction (so interpolation is exact)."""
-    return (-1.0 + 0.01 * b + 0.2 * v, 0.004 * b * (1 + v), 0.001 * b - 0.1 * v)
+    """Coefficients bilinear in speed and direction between the grid's points (so
+    interpolation is exact), c_y and c_n 0 at 0 and 180 deg as for a symmetric body."""
+    side = min(b, 180.0 - b)  # piecewise linear, its knee at 90 deg
+    return (-1.0 + 0.01 * b + 0.2 * v, 0.004 * side * (1 + v), 0.001 * side * (1 - 0.1 * v))
+
+
+def test_side_force_and_yaw_moment_vanish_ahead_and_astern(tmp_path):
+    """A table's c_y and c_n at 0 and 180 deg (a mesh's asymmetry) are taken as 0, the
+    other directions as tabulated: a symmetric vehicle running straight does not yaw."""
+
+    def asymmetric(v, b):
+        c_x, c_y, c_n = smooth(v, b)
+        return c_x, c_y + 0.01, c_n - 0.002
+
+    table = DirectionalDragTable.from_csv(*directional_files(tmp_path, asymmetric))
+    for v in (0.25, 0.5, 1.0):
+        for b in (0.0, 180.0, -180.0):
+            c_x, c_y, c_n = table.coefficients(v, b)
+            assert (c_x, c_y, c_n) == (pytest.approx(smooth(v, abs(b))[0]), 0.0, 0.0)
+        assert table.coefficients(v, 1e-9) == pytest.approx(table.coefficients(v, -1e-9),
+                                                            abs=1e-9)
+        for b in (15.0, 90.0, 165.0):
+            assert table.coefficients(v, b) == pytest.approx(asymmetric(v, b))
 
 
 def test_directional_table_interpolates_and_mirrors_the_other_side(tmp_path):
