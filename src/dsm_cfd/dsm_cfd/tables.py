@@ -17,6 +17,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
+from .errors import CfdInputError
 from .reduce import Convergence, YPlus
 
 PROVENANCE_COLUMNS = ('cells', 'yplus_min', 'yplus_mean', 'yplus_max', 'iterations',
@@ -130,6 +131,68 @@ def write_table(path: Path, title: str, definition: Sequence[str], columns: Sequ
     """Write :func:`table_text` to ``path`` (directories created)."""
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(table_text(title, definition, columns, rows, provenance), encoding='utf-8')
+
+
+def _key(value: str) -> tuple[int, float, str]:
+    """A key cell that sorts numbers by value before names ('modules[0]')."""
+    try:
+        return (0, float(value), '')
+    except ValueError:
+        return (1, 0.0, value)
+
+
+def merge_tables(paths: Sequence[Path]) -> str:
+    """One table from several of the same kind (the same columns): the rows of a later
+    table replace those of an earlier one with the same key (the columns before the first
+    coefficient ``c_*``), so a run repeated with other settings, or a table computed in
+    parts, makes one table. Every table's comments are kept, in order, each under the line
+    naming its file; the rows a later table replaced or added are listed. Rows in key order."""
+    if len(paths) < 2:
+        raise CfdInputError('dsm cfd merge: give two tables or more')
+    header: list[str] | None = None
+    comments: list[str] = []
+    rows: dict[tuple[tuple[int, float, str], ...], list[str]] = {}
+    changes: list[str] = []
+    for number, path in enumerate(paths, start=1):
+        try:
+            lines = path.read_text(encoding='utf-8').splitlines()
+        except OSError as err:
+            raise CfdInputError(f"table '{path}': cannot read ({err.strerror})") from None
+        comments += [f'# table {number} of {len(paths)}: {path}',
+                     *(f'#   {line[1:].lstrip()}' if line.strip() != '#' else '#'
+                       for line in lines if line.startswith('#'))]
+        data = list(csv.reader(line for line in lines if line.strip()
+                               and not line.startswith('#')))
+        if not data:
+            raise CfdInputError(f"table '{path}': no header")
+        if header is None:
+            header = data[0]
+            width = next((i for i, c in enumerate(header) if c.startswith('c_')), 0)
+            if width == 0:
+                raise CfdInputError(f"table '{path}': no coefficient column (c_...)")
+        elif data[0] != header:
+            raise CfdInputError(f"table '{path}': its columns differ from those of "
+                                f"'{paths[0]}' ({','.join(data[0])})")
+        for n, row in enumerate(data[1:], start=1):
+            if len(row) != len(header):
+                raise CfdInputError(f"table '{path}': data row {n} has {len(row)} values, "
+                                    f'not {len(header)}')
+            key = tuple(_key(v) for v in row[:width])
+            if number > 1:
+                verb = 'replaces' if key in rows else 'adds'
+                changes.append(f'#   table {number} {verb} ' + ', '.join(
+                    f'{c} {v}' for c, v in zip(header[:width], row[:width], strict=True)))
+            rows[key] = row
+    assert header is not None
+    buffer = io.StringIO()
+    writer = csv.writer(buffer, lineterminator='\n')
+    writer.writerow(header)
+    writer.writerows(rows[key] for key in sorted(rows))
+    merged = ['# merged by dsm cfd merge: the rows of a later table replace those of an '
+              'earlier one', *comments]
+    if changes:
+        merged += ['# rows from the later tables:', *changes]
+    return '\n'.join(merged) + '\n' + buffer.getvalue()
 
 
 VEHICLE_DRAG_DEFINITION = (

@@ -1,4 +1,4 @@
-"""The ``dsm cfd`` verb: ``dsm cfd vehicle|turning|module|stl FILE|mesh-study``.
+"""The ``dsm cfd`` verb: ``dsm cfd vehicle|turning|module|stl FILE|mesh-study|merge``.
 
 Cases run one after another, each on ``--processes`` MPI ranks, under ``--out`` (default
 bags/cfd/<what>, as ``dsm sweep`` puts its studies under bags/sweeps/); the table goes to
@@ -53,6 +53,7 @@ from .tables import (
     VEHICLE_TURNING_DEFINITION,
     Provenance,
     Row,
+    merge_tables,
     write_table,
 )
 
@@ -124,6 +125,10 @@ class CfdVerb:
         study.add_argument('--speed', default='0.5', metavar='M/S', help='speed (default 0.5)')
         study.add_argument('--boundary-layer', default='0', metavar='M',
                            help='log-law inlet layer over the seabed, m (default 0)')
+        merge = cases.add_parser('merge', help='one table from several of the same kind: '
+                                               "a later table's rows replace an earlier's")
+        merge.add_argument('tables', type=Path, nargs='+', metavar='TABLE')
+        merge.add_argument('--table', type=Path, required=True, help='the table to write')
 
     def main(self, args: argparse.Namespace) -> int:
         try:
@@ -194,6 +199,12 @@ def _count(text: str, option: str, least: int) -> int:
 
 
 def _run(args: argparse.Namespace) -> int:
+    if args.what == 'merge':
+        text = merge_tables(args.tables)
+        args.table.parent.mkdir(parents=True, exist_ok=True)
+        args.table.write_text(text, encoding='utf-8')
+        print(f'table written to {args.table}', flush=True)
+        return 0
     processes = _count(args.processes, '--processes', 1)
     default = TURNING_SOLVER if args.what == 'turning' else SolverSpec()
     solver = (default if args.iterations is None

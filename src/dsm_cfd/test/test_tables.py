@@ -5,6 +5,7 @@ import math
 
 import pytest
 
+from dsm_cfd.errors import CfdInputError
 from dsm_cfd.reduce import Convergence, YPlus
 from dsm_cfd.tables import (
     MODULE_DRAG,
@@ -17,10 +18,11 @@ from dsm_cfd.tables import (
     Provenance,
     Row,
     RunRecord,
+    merge_tables,
     table_text,
     write_table,
 )
-from dsm_sim.hydrodynamics import DirectionalDragTable
+from dsm_sim.hydrodynamics import DirectionalDragTable, DragTableError
 from dsm_sim.riser.module_drag import read_module_table
 
 PROVENANCE = Provenance('dsm cfd vehicle --mesh tiny', 'v1912 (OPENFOAM=1912 patch=200626)',
@@ -95,3 +97,42 @@ def test_module_table_combines_two_runs_and_the_simulator_reads_it(tmp_path):
     text = path.read_text()
     assert '#   modules[0] normal: cells 9000,' in text
     assert 'modules[0],1.33,3,0.7,0.9,9000,' in text  # the fewer cells of the two runs
+
+
+def test_merged_tables_take_the_later_rows_and_keep_every_provenance(tmp_path):
+    first, second = tmp_path / 'all.csv', tmp_path / 'again.csv'
+    write_table(first, 'All', VEHICLE_DRAG_DEFINITION, VEHICLE_DRAG,
+                vehicle_rows(bad=(1.0, 90.0)), PROVENANCE)
+    again = [row for row in vehicle_rows(directions=(90.0,)) if row.values['speed'] == 1.0]
+    write_table(second, 'Again', VEHICLE_DRAG_DEFINITION, VEHICLE_DRAG, again,
+                Provenance('dsm cfd vehicle --directions 90 --iterations 1600', 'v1912',
+                           '2026-12-25', (), ()))
+    with pytest.raises(DragTableError):  # the first table alone lacks a grid point
+        DirectionalDragTable.from_csv(first, first)
+    text = merge_tables([first, second])
+    lines = text.splitlines()
+    assert lines[1] == f'# table 1 of 2: {first}' and '#   All' in lines
+    assert f'# table 2 of 2: {second}' in lines
+    assert '#   command: dsm cfd vehicle --directions 90 --iterations 1600' in lines
+    assert '#   speed 1.0 direction 90.0: p residual 0.02 above 0.001' in lines
+    assert '#   table 2 adds speed 1, reynolds 5.8125e+06, direction_deg 90' in lines
+    data = [ln.split(',') for ln in lines if not ln.startswith('#')]
+    assert [(float(r[0]), float(r[2])) for r in data[1:]] == [
+        (v, d) for v in (0.5, 1.0) for d in (0.0, 90.0, 180.0)]
+    merged = tmp_path / 'merged.csv'
+    merged.write_text(text)
+    turning = tmp_path / 'turn.csv'
+    turning.write_text('turn_rate,c_n\n0.1,0.2\n')
+    assert DirectionalDragTable.from_csv(merged, turning).coefficients(1.0, 90.0)[1] == (
+        pytest.approx(-1.0))
+
+
+def test_merging_a_table_of_other_columns_is_refused(tmp_path):
+    first, second = tmp_path / 'a.csv', tmp_path / 'b.csv'
+    write_table(first, 'A', VEHICLE_DRAG_DEFINITION, VEHICLE_DRAG, vehicle_rows(), PROVENANCE)
+    second.write_text('turn_rate,c_n\n0.1,0.2\n')
+    with pytest.raises(CfdInputError, match=r"table '.*b\.csv': its columns differ from those "
+                       r"of '.*a\.csv' \(turn_rate,c_n\)"):
+        merge_tables([first, second])
+    with pytest.raises(CfdInputError, match='give two tables or more'):
+        merge_tables([first])

@@ -167,3 +167,15 @@ def test_turning_runs_the_rotating_frames_solver_settings(tmp_path, monkeypatch,
         (iterations, *relax)]
     table = next((tmp_path / 'c').glob('*.csv')).read_text()
     assert f'under-relaxation U {relax[0]:g}, k and omega {relax[1]:g}' in table
+
+
+def test_merge_writes_one_table_and_refuses_a_missing_one_in_one_line(tmp_path):
+    first, second = tmp_path / 'a.csv', tmp_path / 'b.csv'
+    first.write_text('# A\nturn_rate,c_n\n0.05,0.5\n0.1,0.4\n')
+    second.write_text('# B\nturn_rate,c_n\n0.1,0.6\n')
+    assert dsm_main(['cfd', 'merge', str(first), str(second), '--table',
+                     str(tmp_path / 'm.csv')]) == 0
+    data = [ln for ln in (tmp_path / 'm.csv').read_text().splitlines() if ln[0] != '#']
+    assert data == ['turn_rate,c_n', '0.05,0.5', '0.1,0.6']
+    line = one_line(dsm_cfd('merge', str(first), 'none.csv', '--table', 'm.csv', cwd=tmp_path))
+    assert line == "dsm cfd: table 'none.csv': cannot read (No such file or directory)"
