@@ -74,7 +74,7 @@ sim:
         axial_drag_coefficient: [1.2, 1.2] # end-on, on pi D^2 / 4 (riser.md)
         added_mass_coefficient: [1.0, 1.0] # riser.md
       module_drag:
-        source: handbook              # handbook: the modules' coefficients above; cfd: the
+        source: cfd                   # handbook: the modules' coefficients above; cfd: the
                                       #   rows of `dsm cfd module`'s table (riser.md)
         table: ''                     # cfd: the module drag table; '' = shipped
       ocean:

@@ -25,7 +25,7 @@ sim:
       max_track_speed: 1.0        # m/s, |r_s omega| limit (choice; 0.5 m/s operating speed)
       max_track_accel: 0.5        # m/s^2, rate limit of r_s omega (choice)
       tow_point: [-4.65, 0.0, 1.5]  # m, body frame: rear face, mid-height (riser hose joint)
-      drag_source: handbook       # handbook | cfd: the fluid-resistance tables (vehicle.md)
+      drag_source: cfd            # handbook | cfd: the fluid-resistance tables (vehicle.md)
       drag_table: ''              # handbook grid CSV; '' = packaged Hoerner table
       cfd_drag_table: ''          # cfd: translation table of `dsm cfd vehicle`; '' = shipped
       cfd_turning_table: ''       # cfd: turning table of `dsm cfd turning`; '' = shipped

@@ -1,6 +1,7 @@
 """The paper's calm-sea mission, whole, against the metrics it gave before the sea states:
 every metric of tests/data/calm_mission_metrics.json (1100 s, the shipped config/,
-`dsm run --inprocess` at 485848a) within 0.5 %."""
+`dsm run --inprocess` at 485848a) within 0.5 %. The fluid loads are the handbook's, as
+they were then (the shipped default is now CFD)."""
 
 from __future__ import annotations
 
@@ -26,6 +27,8 @@ def test_the_calm_default_mission_keeps_its_metrics(tmp_path: Path) -> None:
     env = dict(os.environ, DSM_RUNTIME='builtin')
     result = subprocess.run([sys.executable, '-m', 'dsm_runtime.cli.main', 'run', '--inprocess',
                              '--config', str(REPO / 'config' / 'scenarios' / 'calm.yaml'),
+                             '-p', 'sim.vehicle.drag_source:=handbook',
+                             '-p', 'sim.riser.module_drag.source:=handbook',
                              '--out', str(bag), '--quiet'],
                             capture_output=True, text=True, timeout=900, env=env, cwd=REPO)
     assert result.returncode == 0, result.stderr[-3000:]

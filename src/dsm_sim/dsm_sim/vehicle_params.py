@@ -41,7 +41,7 @@ class VehicleParams:
     max_track_speed: float = 1.0          # m/s, |r_s omega| limit
     max_track_accel: float = 0.5          # m/s^2, rate limit of r_s omega
     tow_point: tuple[float, float, float] = (-4.65, 0.0, 1.5)  # m, body frame: rear face
-    drag_source: str = "handbook"         # handbook | cfd: which fluid-resistance tables
+    drag_source: str = "cfd"              # handbook | cfd: which fluid-resistance tables
     drag_table: str | None = None         # handbook grid, CSV path; None or '' = packaged
     cfd_drag_table: str | None = None     # cfd translation table; None or '' = shipped
     cfd_turning_table: str | None = None  # cfd turning table; None or '' = shipped
@@ -93,6 +93,13 @@ class VehicleParams:
                     f"parameter 'vehicle.{name}' must be a file path or empty, got {value!r}")
             if value == "":
                 object.__setattr__(self, name, None)
+        unused = ("drag_table",) if self.drag_source == "cfd" else (
+            "cfd_drag_table", "cfd_turning_table")
+        for name in unused:
+            if getattr(self, name) is not None:
+                raise ParameterError(
+                    f"parameter 'vehicle.{name}' is set but 'vehicle.drag_source' is "
+                    f"{self.drag_source!r}, which does not read it")
 
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> VehicleParams:

@@ -5,7 +5,12 @@ import math
 import pytest
 
 from dsm_sim.riser import RiserParams
-from dsm_sim.riser.module_drag import ModuleDragTableError, module_drag_coefficients
+from dsm_sim.riser.module_drag import (
+    ModuleDragTableError,
+    default_module_table_path,
+    module_drag_coefficients,
+    read_module_table,
+)
 from dsm_sim.riser.params import ModuleDragParams
 from dsm_sim.riser.system import RiserSystem
 from dsm_sim.validation import ParameterError
@@ -20,7 +25,17 @@ def table(tmp_path, rows, name="modules.csv"):
 
 def test_handbook_takes_each_modules_own_coefficients():
     modules = RiserParams().modules
-    assert module_drag_coefficients(modules, ModuleDragParams()) == [(1.2, 1.2), (1.2, 1.2)]
+    assert module_drag_coefficients(modules, ModuleDragParams("handbook")) == [(1.2, 1.2),
+                                                                               (1.2, 1.2)]
+
+
+def test_the_default_is_the_shipped_cfd_table():
+    rows = {(d, length): (c_n, c_a)
+            for d, length, c_n, c_a in read_module_table(default_module_table_path())}
+    modules = RiserParams().modules
+    assert RiserParams().module_drag == ModuleDragParams("cfd", "")
+    assert module_drag_coefficients(modules, RiserParams().module_drag) == [
+        rows[(m.diameter, m.length)] for m in modules]
 
 
 def test_cfd_takes_the_row_of_each_modules_size(tmp_path):
@@ -58,7 +73,7 @@ def test_the_source_is_validated_by_name():
 def test_the_host_bodies_carry_the_tables_drag(tmp_path):
     """The modules' drag lumped on their host bodies: 1/2 rho C_d A, broadside and end-on."""
     path = table(tmp_path, ["0,1.33,3.0,0.68,0.88,1", "1,1.63,4.0,0.71,0.93,1"])
-    handbook = RiserSystem(RiserParams())
+    handbook = RiserSystem(RiserParams.from_dict({"module_drag": {"source": "handbook"}}))
     cfd = RiserSystem(RiserParams.from_dict({"module_drag": {"source": "cfd",
                                                               "table": str(path)}}))
     rho = RiserParams().ocean.water_density

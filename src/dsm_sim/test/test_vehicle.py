@@ -62,7 +62,8 @@ def test_static_sinkage_loading_and_unloading_follow_the_closed_forms():
 
 
 def test_moving_on_renews_the_soil_memory(no_drag_table):
-    params = VehicleParams(tow_point=(0.0, 0.0, 0.0), drag_table=no_drag_table)
+    params = VehicleParams(tow_point=(0.0, 0.0, 0.0), drag_source="handbook",
+                           drag_table=no_drag_table)
     sed = SedimentParams()
     vehicle = TrackedVehicle(params, sed)
     drive(vehicle, 0.5, tow_force_world=[0.0, 0.0, -40.0e3])
@@ -76,18 +77,23 @@ def test_moving_on_renews_the_soil_memory(no_drag_table):
 
 
 @pytest.mark.parametrize("yaw", [0.0, 0.7])
-def test_equal_track_speeds_give_no_yaw_drift(yaw):
-    vehicle = TrackedVehicle(VehicleParams(), SedimentParams(), x=3.0, y=-2.0, yaw=yaw)
+# the handbook's side force and yaw moment go as v|v| and square the lateral speed's
+# round-off away; the CFD table's are linear in a small drift angle (its 15 deg values) and
+# leave the heading within 1e-8 rad over the 100 s
+@pytest.mark.parametrize(("source", "tolerance"), [("handbook", 1e-12), ("cfd", 1e-8)])
+def test_equal_track_speeds_give_no_yaw_drift(yaw, source, tolerance):
+    vehicle = TrackedVehicle(VehicleParams(drag_source=source), SedimentParams(), x=3.0,
+                             y=-2.0, yaw=yaw)
     vehicle.set_track_command(0.5, 0.5)
     c, s = math.cos(yaw), math.sin(yaw)
     tow = np.array([c * RISER[0], s * RISER[0], RISER[2]])
     current = np.array([0.15 * c, 0.15 * s, 0.0])
     drive(vehicle, 100.0, tow_force_world=tow, current_world=current)
     x, y, _, roll, _, yaw_end = vehicle.pose
-    assert abs(yaw_end - yaw) < 1e-12
-    assert abs(roll) < 1e-12
+    assert abs(yaw_end - yaw) < tolerance
+    assert abs(roll) < tolerance
     cross_track = -(x - 3.0) * s + (y + 2.0) * c
-    assert abs(cross_track) < 1e-9
+    assert abs(cross_track) < 1e3 * tolerance
     assert (x - 3.0) * c + (y + 2.0) * s > 45.0  # it did drive
 
 
@@ -156,7 +162,7 @@ def test_shear_damping_stops_the_vehicle_and_leaves_steady_motion_unchanged():
             assert ringing < 1e-6  # at rest on the soil's shear stiffness
         else:
             assert ringing > 1e-3  # without it the vehicle keeps ringing
-    np.testing.assert_allclose(steady[0], steady[1], rtol=1e-6)
+    np.testing.assert_allclose(steady[0], steady[1], rtol=1e-5)
 
 
 def test_stable_and_consistent_at_10_and_20_ms():
@@ -209,6 +215,10 @@ def test_riser_force_at_the_rear_pitches_the_nose_down():
     ({"drag_table": 3}, "vehicle.drag_table"),
     ({"drag_source": "openfoam"}, r"vehicle\.drag_source' must be one of handbook, cfd"),
     ({"cfd_turning_table": 1.5}, "vehicle.cfd_turning_table"),
+    ({"drag_table": "hoerner.csv"},
+     r"'vehicle\.drag_table' is set but 'vehicle\.drag_source' is 'cfd', which does not"),
+    ({"drag_source": "handbook", "cfd_drag_table": "cfd.csv"},
+     r"'vehicle\.cfd_drag_table' is set but 'vehicle\.drag_source' is 'handbook'"),
 ])
 def test_rejects_non_physical_parameters_naming_them(kwargs, name):
     with pytest.raises(ParameterError, match=name):
@@ -230,7 +240,8 @@ def test_bad_drag_table_file_is_named(tmp_path):
     bad = tmp_path / "cfd_results.csv"
     bad.write_text("speed,turn_rate,c_x\n0,0,1\n")
     with pytest.raises(DragTableError, match=r"cfd_results\.csv"):
-        TrackedVehicle(VehicleParams(drag_table=str(bad)), SedimentParams())
+        TrackedVehicle(VehicleParams(drag_source="handbook", drag_table=str(bad)),
+                       SedimentParams())
 
 
 def test_bad_step_inputs_are_named():

@@ -48,7 +48,8 @@ def no_drag_table(tmp_path):
 
 @pytest.mark.parametrize("slip", [0.002, 0.005, 0.0085, 0.02, 0.05, 0.1, 0.2])
 def test_steady_drawbar_pull_is_eq2_integrated_over_the_contact(slip, no_drag_table):
-    params = VehicleParams(tow_point=(0.0, 0.0, 0.0), drag_table=no_drag_table)
+    params = VehicleParams(tow_point=(0.0, 0.0, 0.0), drag_source="handbook",
+                           drag_table=no_drag_table)
     sed = SedimentParams()
     vehicle = TrackedVehicle(params, sed)
     vehicle.set_track_command(TRACK_SPEED, TRACK_SPEED)

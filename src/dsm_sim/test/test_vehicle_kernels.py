@@ -118,7 +118,8 @@ class TiltIntolerant(TrackedVehicle):
     (OneIteration, {}, [0.0, 0.0, 5.0e4], r"no vertical equilibrium at t=0\.000 s \(force "
      r"residual 1\.27e\+04 N after 1 iterations\)"),
     (TiltIntolerant, {}, [0.0, 0.0, 2.0e4], r"tipped over at t=0\.010 s: pitch=0\.00134 rad"),
-    (TrackedVehicle, {"tow_point": (0.0, 0.0, 0.0), "drag_table": "NO_DRAG"},
+    (TrackedVehicle, {"tow_point": (0.0, 0.0, 0.0), "drag_source": "handbook",
+                      "drag_table": "NO_DRAG"},
      [5.0e6, 0.0, 0.0], r"runaway at t=0\.470 s: u=20\.1 m/s"),
 ])
 def test_compiled_step_fails_with_the_numpy_reference_error(cls, params, force, detail,

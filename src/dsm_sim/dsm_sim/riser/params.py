@@ -215,7 +215,7 @@ class ModuleDragParams:
     (written by ``dsm cfd module``; '' = the shipped table) with the module's diameter and
     length (``dsm_sim.riser.module_drag``)."""
 
-    source: str = "handbook"
+    source: str = "cfd"
     table: str = ""
 
     def validate(self, prefix: str) -> None:
