@@ -21,7 +21,7 @@ class Target:
 
 TARGETS = (
     Target('tracking.e_abs_max_m', 0.0, 0.7, 'about 0.7 m, at straight/arc switches'),
-    Target('tracking.e_abs_p95_m', 0.0, 0.3, 'within 0.5 m most of the run'),
+    Target('tracking.e_abs_p95_m', 0.0, 0.5, 'within 0.5 m most of the run'),
     Target('tracking.path_fraction', 0.95, 1.0, 'the key-hole path in about 1100 s'),
     Target('slip.abs_p95', 0.0, 0.25, 'within 25 %'),
     Target('buffer.offset_max_m', 0.0, 10.0, 'under 10 m'),
