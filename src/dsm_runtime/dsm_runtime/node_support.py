@@ -130,10 +130,12 @@ def run_node(factory: Callable[[], Any], args: Sequence[str] | None = None) -> i
     except (KeyboardInterrupt, rclpy.executors.ExternalShutdownException):
         status = getattr(node, 'exit_status', 0) if node is not None else 0
     except Exception:
-        if node is not None or rclpy.ok():
+        if rclpy.ok():
             raise
-        # stopped (Ctrl-C, SIGTERM) while the node was being built: rclpy refuses the rest
-        # of the construction on the shut-down context, which is a stop, not a failure
+        # stopped (Ctrl-C, SIGTERM) while the node was being built or between two waits of
+        # the executor: rclpy refuses the rest of the construction, or the next wait set
+        # (RCLError: the given context is not valid), on the shut-down context: a stop
+        status = getattr(node, 'exit_status', 0) if node is not None else 0
     finally:
         if node is not None:
             node.destroy_node()

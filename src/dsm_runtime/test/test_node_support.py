@@ -122,3 +122,34 @@ def test_a_stop_while_the_node_is_built_is_not_a_failure(monkeypatch) -> None:
 
     with pytest.raises(RuntimeError, match='a real failure'):
         run_node(broken, [])
+
+
+def test_a_stop_while_the_executor_waits_is_not_a_failure(monkeypatch) -> None:
+    """Ctrl-C between two waits of rclpy's executor: its next wait set fails on the
+    shut-down context (RCLError: the given context is not valid); run_node ends with the
+    node's status, and a failure in spin on a live context is still raised."""
+    from dsm_runtime import node_support
+    from dsm_runtime.ros import rclpy
+
+    monkeypatch.setenv('DSM_TRANSPORT', 'inprocess')
+
+    class Probe:
+        exit_status = 0
+
+        def destroy_node(self) -> None:
+            pass
+
+    def stopped_while_waiting(node) -> None:
+        rclpy.shutdown()  # what rclpy's signal handler does
+        raise RuntimeError('failed to initialize wait set: the given context is not valid')
+
+    monkeypatch.setattr(node_support, 'check_command_line_parameters', lambda node, argv: None)
+    monkeypatch.setattr(node_support.rclpy, 'spin', stopped_while_waiting)
+    assert node_support.run_node(Probe, []) == 0
+
+    def failing(node) -> None:
+        raise RuntimeError('a real failure in a callback')
+
+    monkeypatch.setattr(node_support.rclpy, 'spin', failing)
+    with pytest.raises(RuntimeError, match='a real failure in a callback'):
+        node_support.run_node(Probe, [])
