@@ -128,14 +128,14 @@ def run_node(factory: Callable[[], Any], args: Sequence[str] | None = None) -> i
         print(f'error: {exc}', file=sys.stderr)
         status = EXIT_CONFIG_ERROR
     except (KeyboardInterrupt, rclpy.executors.ExternalShutdownException):
-        status = getattr(node, 'exit_status', 0) if node is not None else 0
+        status = getattr(node, 'exit_status', 0)  # 0 as well when no node was built
     except Exception:
         if rclpy.ok():
             raise
         # stopped (Ctrl-C, SIGTERM) while the node was being built or between two waits of
         # the executor: rclpy refuses the rest of the construction, or the next wait set
         # (RCLError: the given context is not valid), on the shut-down context: a stop
-        status = getattr(node, 'exit_status', 0) if node is not None else 0
+        status = getattr(node, 'exit_status', 0)
     finally:
         if node is not None:
             node.destroy_node()
