@@ -100,7 +100,8 @@ class MeshSpec:
 
 REFINEMENT = 1.5  # cell size ratio between coarse, medium and fine
 # fine: about 93,000 cells around the vehicle, what the full table affords (26 runs in
-# under 3 h on 2 cores); medium and coarse 1.5 and 2.25 times coarser
+# under 3 h on 2 cores); medium and coarse 1.5 and 2.25 times coarser; finer 1.5 times
+# finer, for mesh studies of single cases
 _FINE = MeshSpec('fine', base_cell=1.0 / 8.0, surface_levels=(2, 3), feature_level=3,
                  box_level=1, layers=3)
 _COARSE = _FINE.refined('coarse', 1.0 / REFINEMENT**2)
@@ -112,7 +113,10 @@ MESHES: dict[str, MeshSpec] = {
     'coarse': _COARSE,
     'medium': _COARSE.refined('medium', REFINEMENT),
     'fine': _FINE,
+    'finer': _FINE.refined('finer', REFINEMENT),
 }
+STUDY_LADDER = ('coarse', 'medium', 'fine', 'finer')
+"""The presets refined by ``REFINEMENT`` one after the other."""
 
 
 @dataclass(frozen=True)

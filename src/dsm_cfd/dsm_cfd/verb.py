@@ -24,6 +24,7 @@ from dsm_sim.riser.params import ModuleParams
 from .case import (
     MESHES,
     REFINEMENT,
+    STUDY_LADDER,
     TURNING_SOLVER,
     CaseSpec,
     FlowSpec,
@@ -74,6 +75,12 @@ class CfdVerb:
                             help='SIMPLEC iterations at most (default '
                                  f'{SolverSpec().iterations}, turning '
                                  f'{TURNING_SOLVER.iterations})')
+        common.add_argument('--relaxation', nargs=2, default=None, metavar=('U', 'K'),
+                            help='under-relaxation of U and of k, omega, each in (0, 1] '
+                                 f'(default {SolverSpec().relax_u:g} '
+                                 f'{SolverSpec().relax_turbulence:g}, turning '
+                                 f'{TURNING_SOLVER.relax_u:g} '
+                                 f'{TURNING_SOLVER.relax_turbulence:g})')
         common.add_argument('--window', default=str(ConvergenceLimits().window), metavar='N',
                             help='iterations averaged for the coefficients (default '
                                  f'{ConvergenceLimits().window})')
@@ -120,9 +127,12 @@ class CfdVerb:
         study = cases.add_parser('mesh-study', parents=[common],
                                  help='vehicle on three meshes refined by 1.5, Richardson '
                                       'extrapolation: mesh_study.csv')
-        study.add_argument('--direction', default='0', metavar='DEG',
+        study.add_argument('--direction', default=None, metavar='DEG',
                            help='direction of motion (default 0)')
-        study.add_argument('--speed', default='0.5', metavar='M/S', help='speed (default 0.5)')
+        study.add_argument('--speed', default=None, metavar='M/S', help='speed (default 0.5)')
+        study.add_argument('--turn-rate', default=None, metavar='RAD/S',
+                           help='study the vehicle turning on the spot at this yaw rate '
+                                'instead of in translation')
         study.add_argument('--boundary-layer', default='0', metavar='M',
                            help='log-law inlet layer over the seabed, m (default 0)')
         merge = cases.add_parser('merge', help='one table from several of the same kind: '
@@ -184,6 +194,17 @@ def _one(text: str, option: str, positive: bool = True) -> float:
     return value
 
 
+def _fraction(text: str, option: str) -> float:
+    """An under-relaxation factor, in (0, 1], refused in one line."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise CfdInputError(f"{option}: '{text}' is not a number") from None
+    if not 0.0 < value <= 1.0:
+        raise CfdInputError(f"{option}: '{text}' must be in (0, 1]")
+    return value
+
+
 def _optional(text: str | None, option: str) -> float | None:
     return None if text is None else _one(text, option)
 
@@ -206,9 +227,13 @@ def _run(args: argparse.Namespace) -> int:
         print(f'table written to {args.table}', flush=True)
         return 0
     processes = _count(args.processes, '--processes', 1)
-    default = TURNING_SOLVER if args.what == 'turning' else SolverSpec()
+    turning = args.what == 'turning' or getattr(args, 'turn_rate', None) is not None
+    default = TURNING_SOLVER if turning else SolverSpec()
     solver = (default if args.iterations is None
               else replace(default, iterations=_count(args.iterations, '--iterations', 1)))
+    if args.relaxation is not None:
+        relax_u, relax_turbulence = (_fraction(v, '--relaxation') for v in args.relaxation)
+        solver = replace(solver, relax_u=relax_u, relax_turbulence=relax_turbulence)
     limits = ConvergenceLimits(window=_count(args.window, '--window', 2))
     out = args.out or Path('bags') / 'cfd' / args.what
     files = config_files(args.config or [])
@@ -240,10 +265,17 @@ def _run(args: argparse.Namespace) -> int:
     if args.what == 'module':
         return _modules(module_params(files), _one(args.speed, '--speed'), settings,
                         args.table or out / 'module_drag_cfd.csv')
-    direction = parse_values([args.direction], '--direction', 0.0, 180.0)[0]
-    speed = _one(args.speed, '--speed')
     layer = _one(args.boundary_layer, '--boundary-layer', positive=False)
-    return _mesh_study(vehicle_body(vehicle_params(files)), direction, speed, layer, settings,
+    if args.turn_rate is None:
+        direction = parse_values([args.direction or '0'], '--direction', 0.0, 180.0)[0]
+        flow = FlowSpec(speed=_one(args.speed or '0.5', '--speed'), direction_deg=direction,
+                        boundary_layer=layer)
+    elif args.direction is not None or args.speed is not None or layer > 0.0:
+        raise CfdInputError('--turn-rate studies the turning case: --direction, --speed and '
+                            '--boundary-layer are for translation')
+    else:
+        flow = FlowSpec(turn_rate=_one(args.turn_rate, '--turn-rate'))
+    return _mesh_study(vehicle_body(vehicle_params(files)), flow, settings,
                        args.table or out / 'mesh_study.csv')
 
 
@@ -382,16 +414,25 @@ def _modules(modules: Sequence[ModuleParams], speed: float, settings: _Settings,
     return settings.finish(table)
 
 
-def _mesh_study(body: Body, direction: float, speed: float, layer: float,
-                settings: _Settings, table: Path) -> int:
-    base = settings.mesh
-    meshes = [base, base.refined(f'{base.name}/{REFINEMENT:g}', REFINEMENT),
-              base.refined(f'{base.name}/{REFINEMENT**2:g}', REFINEMENT**2)]
-    if base.name in ('coarse', 'medium', 'fine'):  # the presets' own study
-        meshes = [MESHES['coarse'], MESHES['medium'], MESHES['fine']]
-    flow = FlowSpec(speed=speed, direction_deg=direction, boundary_layer=layer)
-    coefficients = translation_coefficients(flow.density, speed, body.length,
-                                            body.frontal_area, body.side_area)
+def _study_meshes(base: MeshSpec) -> list[MeshSpec]:
+    """The three meshes of a study, coarsest first: a preset of the ladder
+    coarse-medium-fine-finer and the two below it (coarse and medium: the ladder's first
+    three); another mesh refined twice by 1.5."""
+    if base.name in STUDY_LADDER:
+        top = max(STUDY_LADDER.index(base.name), 2)
+        return [MESHES[name] for name in STUDY_LADDER[top - 2:top + 1]]
+    return [base, base.refined(f'{base.name}/{REFINEMENT:g}', REFINEMENT),
+            base.refined(f'{base.name}/{REFINEMENT**2:g}', REFINEMENT**2)]
+
+
+def _mesh_study(body: Body, flow: FlowSpec, settings: _Settings, table: Path) -> int:
+    meshes = _study_meshes(settings.mesh)
+    if flow.turn_rate:
+        coefficients: Sequence[Coefficient] = (
+            turning_coefficient(flow.density, flow.turn_rate, body.length, body.side_area),)
+    else:
+        coefficients = translation_coefficients(flow.density, flow.speed, body.length,
+                                                body.frontal_area, body.side_area)
     outcomes = []
     for n, mesh in enumerate(meshes):
         outcomes.append(settings.run(f'mesh{n}_{mesh.name.replace("/", "_")}',

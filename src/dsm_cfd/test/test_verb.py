@@ -61,6 +61,11 @@ def test_value_lists_and_ranges():
     (['turning', '--turn-rates', '-0.1'], '--turn-rates: -0.1 is not > 0 and <= inf'),
     (['vehicle', '--processes', '0'], '--processes: must be >= 1, got 0'),
     (['module', '--speed', '-1'], '--speed: must be > 0, got -1'),
+    (['vehicle', '--relaxation', '0.6', 'x'], "--relaxation: 'x' is not a number"),
+    (['turning', '--relaxation', '1.2', '0.5'], "--relaxation: '1.2' must be in (0, 1]"),
+    (['mesh-study', '--turn-rate', '0.1', '--direction', '90'],
+     '--turn-rate studies the turning case: --direction, --speed and --boundary-layer are '
+     'for translation'),
 ])
 def test_bad_values_are_one_line_and_exit_2(tmp_path, args, message):
     assert one_line(dsm_cfd(*args, cwd=tmp_path)) == f'dsm cfd: {message}'
@@ -144,10 +149,59 @@ def test_mesh_study_runs_three_meshes_refined_by_one_and_a_half(tmp_path, monkey
     assert len(list((tmp_path / 'c').iterdir())) == 3
 
 
+def _synthetic_turning_run(directory, spec, coefficients, limits, label):
+    """c_n converging with order 2 in the cell size h."""
+    case = write_case(directory, spec)
+    cells = round(domain(spec).volume / (spec.mesh.base_cell * spec.body.length) ** 3)
+    h = (domain(spec).volume / cells) ** (1.0 / 3.0)
+    record = RunRecord(label, cells, YPlus(30.0, 300.0, 900.0), spec.solver.iterations,
+                       Convergence(True, '', {'Urel': 1e-4}, 0.001, 0.01),
+                       {'c_n': 0.4 + 0.02 * h**2})
+    return Outcome(case, MeshCheck(cells, ()), 'v1912', record, 0.1, None)
+
+
+@pytest.mark.parametrize('mesh, meshes', [
+    ('fine', ['coarse', 'medium', 'fine']),
+    ('coarse', ['coarse', 'medium', 'fine']),
+    ('finer', ['medium', 'fine', 'finer']),
+])
+def test_mesh_study_of_the_turning_case_on_the_preset_ladder(tmp_path, monkeypatch, mesh,
+                                                             meshes):
+    seen = []
+
+    def run(directory, spec, coefficients, limits, label):
+        seen.append(spec)
+        return _synthetic_turning_run(directory, spec, coefficients, limits, label)
+
+    monkeypatch.setattr(verb, 'run_and_reduce', run)
+    table = tmp_path / 'study.csv'
+    assert dsm_main(['cfd', 'mesh-study', '--turn-rate', '0.1', '--mesh', mesh, '--out',
+                     str(tmp_path / 'c'), '--table', str(table)]) == 0
+    assert [s.mesh.name for s in seen] == meshes
+    assert all(s.flow.turn_rate == 0.1 for s in seen)
+    assert all(s.solver == verb.TURNING_SOLVER for s in seen)  # the rotating frame's settings
+    rows = {ln.split(',')[0]: ln.split(',') for ln in table.read_text().splitlines()
+            if not ln.startswith('#')}
+    assert set(rows) == {'coefficient', 'c_n'}
+    assert rows['c_n'][9] == 'monotonic'
+    assert float(rows['c_n'][10]) == pytest.approx(2.0, rel=1e-6)
+    assert float(rows['c_n'][11]) == pytest.approx(0.4, rel=1e-6)
+
+
+def test_the_finer_preset_is_the_fine_mesh_refined_by_one_and_a_half():
+    fine, finer = verb.MESHES['fine'], verb.MESHES['finer']
+    assert fine.base_cell / finer.base_cell == pytest.approx(verb.REFINEMENT)
+    assert (finer.surface_levels, finer.layers, finer.upstream) == (
+        fine.surface_levels, fine.layers, fine.upstream)
+
+
 @pytest.mark.parametrize('args, iterations, relax', [
     (['turning', '--turn-rates', '0.1'], 2000, (0.6, 0.5)),
     (['turning', '--turn-rates', '0.1', '--iterations', '700'], 700, (0.6, 0.5)),
     (['vehicle', '--directions', '0', '--speeds', '0.5'], 1000, (0.9, 0.7)),
+    (['vehicle', '--directions', '0', '--speeds', '0.5', '--relaxation', '0.6', '0.5'], 1000,
+     (0.6, 0.5)),
+    (['turning', '--turn-rates', '0.1', '--relaxation', '0.3', '0.2'], 2000, (0.3, 0.2)),
 ])
 def test_turning_runs_the_rotating_frames_solver_settings(tmp_path, monkeypatch, args,
                                                           iterations, relax):
