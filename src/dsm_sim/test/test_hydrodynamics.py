@@ -10,6 +10,7 @@ from dsm_sim.hydrodynamics import (
     DragTable,
     DragTableError,
     FluidResistance,
+    default_cfd_paths,
     default_table_path,
 )
 from dsm_sim.validation import ParameterError
@@ -189,3 +190,19 @@ def test_bad_turning_tables_are_refused_naming_the_file(tmp_path, text, message)
     turning.write_text(text)
     with pytest.raises(DragTableError, match=message):
         DirectionalDragTable.from_csv(drag, turning)
+
+
+def test_the_shipped_cfd_tables_cover_every_direction_at_two_reynolds_numbers():
+    """The issue's grid: 0-180 deg at most 15 deg apart, two speeds; fore-aft symmetric
+    within 2 % of the largest coefficient (the runs at beta and 180 - beta are separate
+    meshes)."""
+    table = DirectionalDragTable.from_csv(*default_cfd_paths())
+    assert table.directions[0] == 0.0 and table.directions[-1] == 180.0
+    assert max(np.diff(table.directions)) <= 15.0
+    assert len(table.speeds) == 2
+    c_x, c_y, c_n = (np.array(c) for c in (table.c_x, table.c_y, table.c_n))
+    largest = np.abs(np.stack([c_x, c_y])).max()
+    assert np.abs(c_x + c_x[:, ::-1]).max() < 0.02 * largest
+    assert np.abs(c_y - c_y[:, ::-1]).max() < 0.02 * largest
+    assert np.abs(c_n + c_n[:, ::-1]).max() < 0.02 * largest
+    assert all(table.turning(r) > 0.0 for r in table.turn_rates)
