@@ -125,14 +125,17 @@ class CfdVerb:
         stl.add_argument('--side-area', default=None, metavar='M2',
                          help='reference area A_y (default: silhouette seen along y)')
         study = cases.add_parser('mesh-study', parents=[common],
-                                 help='vehicle on three meshes refined by 1.5, Richardson '
-                                      'extrapolation: mesh_study.csv')
+                                 help='the vehicle or a module on three meshes refined by 1.5, '
+                                      'Richardson extrapolation: mesh_study.csv')
         study.add_argument('--direction', default=None, metavar='DEG',
-                           help='direction of motion (default 0)')
+                           help='direction of motion (default 0; a module 90)')
         study.add_argument('--speed', default=None, metavar='M/S', help='speed (default 0.5)')
         study.add_argument('--turn-rate', default=None, metavar='RAD/S',
                            help='study the vehicle turning on the spot at this yaw rate '
                                 'instead of in translation')
+        study.add_argument('--module', default=None, metavar='N',
+                           help='study buoyancy module N (riser.modules, from 0) instead of '
+                                'the vehicle: --direction 90 broadside (default) or 0 end-on')
         study.add_argument('--boundary-layer', default='0', metavar='M',
                            help='log-law inlet layer over the seabed, m (default 0)')
         merge = cases.add_parser('merge', help='one table from several of the same kind: '
@@ -205,6 +208,18 @@ def _fraction(text: str, option: str) -> float:
     return value
 
 
+def _index(text: str, option: str, count: int) -> int:
+    """An index into ``count`` items, refused in one line."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise CfdInputError(f"{option}: '{text}' is not a whole number") from None
+    if not 0 <= value < count:
+        raise CfdInputError(f'{option}: {value} is not in 0..{count - 1} (riser.modules has '
+                            f'{count})')
+    return value
+
+
 def _optional(text: str | None, option: str) -> float | None:
     return None if text is None else _one(text, option)
 
@@ -265,18 +280,47 @@ def _run(args: argparse.Namespace) -> int:
     if args.what == 'module':
         return _modules(module_params(files), _one(args.speed, '--speed'), settings,
                         args.table or out / 'module_drag_cfd.csv')
+    body, flow, coefficients = _study_case(args, files)
+    return _mesh_study(body, flow, coefficients, settings, args.table or out / 'mesh_study.csv')
+
+
+def _study_case(args: argparse.Namespace,
+                files: Sequence[Path]) -> tuple[Body, FlowSpec, Sequence[Coefficient]]:
+    """The body, flow and coefficients of ``dsm cfd mesh-study``: the vehicle in
+    translation (the default), turning (``--turn-rate``) or a module (``--module``)."""
     layer = _one(args.boundary_layer, '--boundary-layer', positive=False)
-    if args.turn_rate is None:
-        direction = parse_values([args.direction or '0'], '--direction', 0.0, 180.0)[0]
-        flow = FlowSpec(speed=_one(args.speed or '0.5', '--speed'), direction_deg=direction,
-                        boundary_layer=layer)
-    elif args.direction is not None or args.speed is not None or layer > 0.0:
-        raise CfdInputError('--turn-rate studies the turning case: --direction, --speed and '
-                            '--boundary-layer are for translation')
-    else:
+    speed = _one(args.speed or '0.5', '--speed')
+    if args.turn_rate is not None and args.module is not None:
+        raise CfdInputError('--turn-rate and --module: a study is of one case')
+    if args.turn_rate is not None:
+        if args.direction is not None or args.speed is not None or layer > 0.0:
+            raise CfdInputError('--turn-rate studies the turning case: --direction, --speed '
+                                'and --boundary-layer are for translation')
+        body = vehicle_body(vehicle_params(files))
         flow = FlowSpec(turn_rate=_one(args.turn_rate, '--turn-rate'))
-    return _mesh_study(vehicle_body(vehicle_params(files)), flow, settings,
-                       args.table or out / 'mesh_study.csv')
+        return body, flow, (turning_coefficient(flow.density, flow.turn_rate, body.length,
+                                                body.side_area),)
+    if args.module is not None:
+        modules = module_params(files)
+        if not modules:
+            raise CfdInputError('--module: no buoyancy modules in the parameters '
+                                '(riser.modules)')
+        index = _index(args.module, '--module', len(modules))
+        direction = parse_values([args.direction or '90'], '--direction', 0.0, 180.0)[0]
+        if direction not in (0.0, 90.0) or layer > 0.0:
+            raise CfdInputError('--module: a module is studied broadside (--direction 90) or '
+                                'end-on (--direction 0), in free stream (no --boundary-layer)')
+        body = module_body(modules[index], name=f'modules[{index}]')
+        flow = FlowSpec(speed=speed, direction_deg=direction)
+        kind, area = (('normal', body.side_area) if direction == 90.0
+                      else ('axial', body.frontal_area))
+        return body, flow, (drag_coefficient(f'c_d_{kind}', flow.density, speed, area,
+                                             direction),)
+    direction = parse_values([args.direction or '0'], '--direction', 0.0, 180.0)[0]
+    body = vehicle_body(vehicle_params(files))
+    flow = FlowSpec(speed=speed, direction_deg=direction, boundary_layer=layer)
+    return body, flow, translation_coefficients(flow.density, speed, body.length,
+                                                body.frontal_area, body.side_area)
 
 
 @dataclass
@@ -425,14 +469,9 @@ def _study_meshes(base: MeshSpec) -> list[MeshSpec]:
             base.refined(f'{base.name}/{REFINEMENT**2:g}', REFINEMENT**2)]
 
 
-def _mesh_study(body: Body, flow: FlowSpec, settings: _Settings, table: Path) -> int:
+def _mesh_study(body: Body, flow: FlowSpec, coefficients: Sequence[Coefficient],
+                settings: _Settings, table: Path) -> int:
     meshes = _study_meshes(settings.mesh)
-    if flow.turn_rate:
-        coefficients: Sequence[Coefficient] = (
-            turning_coefficient(flow.density, flow.turn_rate, body.length, body.side_area),)
-    else:
-        coefficients = translation_coefficients(flow.density, flow.speed, body.length,
-                                                body.frontal_area, body.side_area)
     outcomes = []
     for n, mesh in enumerate(meshes):
         outcomes.append(settings.run(f'mesh{n}_{mesh.name.replace("/", "_")}',

@@ -188,6 +188,46 @@ def test_mesh_study_of_the_turning_case_on_the_preset_ladder(tmp_path, monkeypat
     assert float(rows['c_n'][11]) == pytest.approx(0.4, rel=1e-6)
 
 
+@pytest.mark.parametrize('args, name, direction, coefficient', [
+    (['--module', '0'], 'modules[0]', 90.0, 'c_d_normal'),
+    (['--module', '1', '--direction', '0'], 'modules[1]', 0.0, 'c_d_axial'),
+])
+def test_mesh_study_of_a_module(tmp_path, monkeypatch, args, name, direction, coefficient):
+    seen = []
+
+    def run(directory, spec, coefficients, limits, label):
+        seen.append((spec, [c.name for c in coefficients]))
+        cells = round(domain(spec).volume / (spec.mesh.base_cell * spec.body.length) ** 3)
+        record = RunRecord(label, cells, YPlus(30.0, 300.0, 900.0), 600,
+                           Convergence(True, '', {'U': 1e-4}, 0.001, 0.01),
+                           {c.name: 0.5 + 0.01 * spec.mesh.base_cell for c in coefficients})
+        return Outcome(write_case(directory, spec), MeshCheck(cells, ()), 'v1912', record,
+                       0.1, None)
+
+    monkeypatch.setattr(verb, 'run_and_reduce', run)
+    table = tmp_path / 'study.csv'
+    assert dsm_main(['cfd', 'mesh-study', *args, '--out', str(tmp_path / 'c'), '--table',
+                     str(table)]) == 0
+    assert [s.mesh.name for s, _ in seen] == ['coarse', 'medium', 'fine']
+    for spec, names in seen:
+        assert (spec.body.name, spec.body.on_seabed, spec.flow.direction_deg) == (
+            name, False, direction)
+        assert names == [coefficient]
+    assert coefficient in table.read_text()
+
+
+@pytest.mark.parametrize('args, message', [
+    (['--module', '2'], '--module: 2 is not in 0..1 (riser.modules has 2)'),
+    (['--module', 'x'], "--module: 'x' is not a whole number"),
+    (['--module', '0', '--direction', '45'],
+     '--module: a module is studied broadside (--direction 90) or end-on (--direction 0), in '
+     'free stream (no --boundary-layer)'),
+    (['--module', '0', '--turn-rate', '0.1'], '--turn-rate and --module: a study is of one case'),
+])
+def test_a_bad_module_study_is_one_line(tmp_path, args, message):
+    assert one_line(dsm_cfd('mesh-study', *args, cwd=tmp_path)) == f'dsm cfd: {message}'
+
+
 def test_the_finer_preset_is_the_fine_mesh_refined_by_one_and_a_half():
     fine, finer = verb.MESHES['fine'], verb.MESHES['finer']
     assert fine.base_cell / finer.base_cell == pytest.approx(verb.REFINEMENT)
