@@ -208,8 +208,8 @@ def _fraction(text: str, option: str) -> float:
     return value
 
 
-def _index(text: str, option: str, count: int) -> int:
-    """An index into ``count`` items, refused in one line."""
+def _module_index(text: str, option: str, count: int) -> int:
+    """An index into the ``count`` modules of riser.modules, refused in one line."""
     try:
         value = int(text)
     except ValueError:
@@ -305,7 +305,7 @@ def _study_case(args: argparse.Namespace,
         if not modules:
             raise CfdInputError('--module: no buoyancy modules in the parameters '
                                 '(riser.modules)')
-        index = _index(args.module, '--module', len(modules))
+        index = _module_index(args.module, '--module', len(modules))
         direction = parse_values([args.direction or '90'], '--direction', 0.0, 180.0)[0]
         if direction not in (0.0, 90.0) or layer > 0.0:
             raise CfdInputError('--module: a module is studied broadside (--direction 90) or '
