@@ -297,9 +297,7 @@ def _study_case(args: argparse.Namespace,
             raise CfdInputError('--turn-rate studies the turning case: --direction, --speed '
                                 'and --boundary-layer are for translation')
         body = vehicle_body(vehicle_params(files))
-        flow = FlowSpec(turn_rate=_one(args.turn_rate, '--turn-rate'))
-        return body, flow, (turning_coefficient(flow.density, flow.turn_rate, body.length,
-                                                body.side_area),)
+        return body, *_turning_case(body, _one(args.turn_rate, '--turn-rate'))
     if args.module is not None:
         modules = module_params(files)
         if not modules:
@@ -307,20 +305,15 @@ def _study_case(args: argparse.Namespace,
                                 '(riser.modules)')
         index = _module_index(args.module, '--module', len(modules))
         direction = parse_values([args.direction or '90'], '--direction', 0.0, 180.0)[0]
-        if direction not in (0.0, 90.0) or layer > 0.0:
+        kind = next((k for k, d in MODULE_RUNS.items() if d == direction), None)
+        if kind is None or layer > 0.0:
             raise CfdInputError('--module: a module is studied broadside (--direction 90) or '
                                 'end-on (--direction 0), in free stream (no --boundary-layer)')
         body = module_body(modules[index], name=f'modules[{index}]')
-        flow = FlowSpec(speed=speed, direction_deg=direction)
-        kind, area = (('normal', body.side_area) if direction == 90.0
-                      else ('axial', body.frontal_area))
-        return body, flow, (drag_coefficient(f'c_d_{kind}', flow.density, speed, area,
-                                             direction),)
+        return body, *_module_case(body, kind, speed)
     direction = parse_values([args.direction or '0'], '--direction', 0.0, 180.0)[0]
     body = vehicle_body(vehicle_params(files))
-    flow = FlowSpec(speed=speed, direction_deg=direction, boundary_layer=layer)
-    return body, flow, translation_coefficients(flow.density, speed, body.length,
-                                                body.frontal_area, body.side_area)
+    return body, *_translation_case(body, speed, direction, layer)
 
 
 @dataclass
@@ -393,15 +386,41 @@ class _Settings:
         return 0
 
 
+def _translation_case(body: Body, speed: float, direction: float,
+                      layer: float) -> tuple[FlowSpec, Sequence[Coefficient]]:
+    """The flow and coefficients of the body in translation."""
+    flow = FlowSpec(speed=speed, direction_deg=direction, boundary_layer=layer)
+    return flow, translation_coefficients(flow.density, speed, body.length, body.frontal_area,
+                                          body.side_area)
+
+
+def _turning_case(body: Body, rate: float) -> tuple[FlowSpec, Sequence[Coefficient]]:
+    """The flow and coefficient of the vehicle turning on the spot at ``rate``."""
+    flow = FlowSpec(turn_rate=rate)
+    return flow, (turning_coefficient(flow.density, rate, body.length, body.side_area),)
+
+
+MODULE_RUNS = {'normal': 90.0, 'axial': 0.0}
+"""A module's two runs: broadside and end-on, by flow direction (deg)."""
+
+
+def _module_case(body: Body, kind: str,
+                 speed: float) -> tuple[FlowSpec, Sequence[Coefficient]]:
+    """The flow and drag coefficient of a module's ``kind`` run (``MODULE_RUNS``): on D L
+    broadside, on pi D^2 / 4 end-on."""
+    direction = MODULE_RUNS[kind]
+    area = body.side_area if kind == 'normal' else body.frontal_area
+    flow = FlowSpec(speed=speed, direction_deg=direction)
+    return flow, (drag_coefficient(f'c_d_{kind}', flow.density, speed, area, direction),)
+
+
 def _translation(heading: tuple[str, ...], body: Body, directions: Sequence[float],
                  speeds: Sequence[float], layer: float, settings: _Settings,
                  table: Path) -> int:
     rows = []
     for speed in speeds:
         for direction in directions:
-            flow = FlowSpec(speed=speed, direction_deg=direction, boundary_layer=layer)
-            coefficients = translation_coefficients(flow.density, speed, body.length,
-                                                    body.frontal_area, body.side_area)
+            flow, coefficients = _translation_case(body, speed, direction, layer)
             name = f'{body.name}_v{speed:g}_d{direction:g}'
             outcome = settings.run(name, f'speed {speed:g} m/s, direction {direction:g} deg',
                                    body, flow, coefficients)
@@ -418,10 +437,9 @@ def _translation(heading: tuple[str, ...], body: Body, directions: Sequence[floa
 def _turning(body: Body, rates: Sequence[float], settings: _Settings, table: Path) -> int:
     rows = []
     for rate in rates:
-        flow = FlowSpec(turn_rate=rate)
-        coefficient = turning_coefficient(flow.density, rate, body.length, body.side_area)
+        flow, coefficients = _turning_case(body, rate)
         outcome = settings.run(f'turning_r{rate:g}', f'turn rate {rate:g} rad/s', body, flow,
-                               (coefficient,))
+                               coefficients)
         rows.append(Row({'turn_rate': rate,
                          'c_n': outcome.record.coefficients.get('c_n', math.nan)},
                         (outcome.record,)))
@@ -439,12 +457,10 @@ def _modules(modules: Sequence[ModuleParams], speed: float, settings: _Settings,
     bodies = [module_body(params, name=f'modules[{n}]') for n, params in enumerate(modules)]
     for index, (params, body) in enumerate(zip(modules, bodies, strict=True)):
         records = []
-        for kind, direction, area in (('normal', 90.0, body.side_area),
-                                      ('axial', 0.0, body.frontal_area)):
-            flow = FlowSpec(speed=speed, direction_deg=direction)
-            coefficient = drag_coefficient(f'c_d_{kind}', flow.density, speed, area, direction)
+        for kind in MODULE_RUNS:
+            flow, coefficients = _module_case(body, kind, speed)
             outcome = settings.run(f'module{index}_{kind}', f'{body.name} {kind}', body, flow,
-                                   (coefficient,))
+                                   coefficients)
             records.append(outcome.record)
         c = {k: v for r in records for k, v in r.coefficients.items()}
         rows.append(Row({'module': body.name, 'diameter': params.diameter,
