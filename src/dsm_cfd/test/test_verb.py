@@ -149,15 +149,22 @@ def test_mesh_study_runs_three_meshes_refined_by_one_and_a_half(tmp_path, monkey
     assert len(list((tmp_path / 'c').iterdir())) == 3
 
 
-def _synthetic_turning_run(directory, spec, coefficients, limits, label):
-    """c_n converging with order 2 in the cell size h."""
-    case = write_case(directory, spec)
-    cells = round(domain(spec).volume / (spec.mesh.base_cell * spec.body.length) ** 3)
-    h = (domain(spec).volume / cells) ** (1.0 / 3.0)
-    record = RunRecord(label, cells, YPlus(30.0, 300.0, 900.0), spec.solver.iterations,
-                       Convergence(True, '', {'Urel': 1e-4}, 0.001, 0.01),
-                       {'c_n': 0.4 + 0.02 * h**2})
-    return Outcome(case, MeshCheck(cells, ()), 'v1912', record, 0.1, None)
+def synthetic_runs(value, seen):
+    """A stand-in for ``run_and_reduce``: the case written, cells from the mesh's cell size,
+    every coefficient ``value(h)`` of the cell size h; each spec appended to ``seen`` with
+    its coefficients' names."""
+
+    def run(directory, spec, coefficients, limits, label):
+        seen.append((spec, [c.name for c in coefficients]))
+        case = write_case(directory, spec)
+        cells = round(domain(spec).volume / (spec.mesh.base_cell * spec.body.length) ** 3)
+        h = (domain(spec).volume / cells) ** (1.0 / 3.0)
+        record = RunRecord(label, cells, YPlus(30.0, 300.0, 900.0), spec.solver.iterations,
+                           Convergence(True, '', {'U': 1e-4}, 0.001, 0.01),
+                           {c.name: value(h) for c in coefficients})
+        return Outcome(case, MeshCheck(cells, ()), 'v1912', record, 0.1, None)
+
+    return run
 
 
 @pytest.mark.parametrize('mesh, meshes', [
@@ -167,16 +174,14 @@ def _synthetic_turning_run(directory, spec, coefficients, limits, label):
 ])
 def test_mesh_study_of_the_turning_case_on_the_preset_ladder(tmp_path, monkeypatch, mesh,
                                                              meshes):
-    seen = []
-
-    def run(directory, spec, coefficients, limits, label):
-        seen.append(spec)
-        return _synthetic_turning_run(directory, spec, coefficients, limits, label)
-
-    monkeypatch.setattr(verb, 'run_and_reduce', run)
+    runs = []
+    # c_n converging with order 2 in the cell size
+    monkeypatch.setattr(verb, 'run_and_reduce', synthetic_runs(lambda h: 0.4 + 0.02 * h**2,
+                                                               runs))
     table = tmp_path / 'study.csv'
     assert dsm_main(['cfd', 'mesh-study', '--turn-rate', '0.1', '--mesh', mesh, '--out',
                      str(tmp_path / 'c'), '--table', str(table)]) == 0
+    seen = [spec for spec, _ in runs]
     assert [s.mesh.name for s in seen] == meshes
     assert all(s.flow.turn_rate == 0.1 for s in seen)
     assert all(s.solver == verb.TURNING_SOLVER for s in seen)  # the rotating frame's settings
@@ -194,17 +199,8 @@ def test_mesh_study_of_the_turning_case_on_the_preset_ladder(tmp_path, monkeypat
 ])
 def test_mesh_study_of_a_module(tmp_path, monkeypatch, args, name, direction, coefficient):
     seen = []
-
-    def run(directory, spec, coefficients, limits, label):
-        seen.append((spec, [c.name for c in coefficients]))
-        cells = round(domain(spec).volume / (spec.mesh.base_cell * spec.body.length) ** 3)
-        record = RunRecord(label, cells, YPlus(30.0, 300.0, 900.0), 600,
-                           Convergence(True, '', {'U': 1e-4}, 0.001, 0.01),
-                           {c.name: 0.5 + 0.01 * spec.mesh.base_cell for c in coefficients})
-        return Outcome(write_case(directory, spec), MeshCheck(cells, ()), 'v1912', record,
-                       0.1, None)
-
-    monkeypatch.setattr(verb, 'run_and_reduce', run)
+    monkeypatch.setattr(verb, 'run_and_reduce', synthetic_runs(lambda h: 0.5 + 0.01 * h,
+                                                               seen))
     table = tmp_path / 'study.csv'
     assert dsm_main(['cfd', 'mesh-study', *args, '--out', str(tmp_path / 'c'), '--table',
                      str(table)]) == 0
