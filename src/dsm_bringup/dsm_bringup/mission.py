@@ -11,6 +11,7 @@ from __future__ import annotations
 import argparse
 import contextlib
 import datetime
+import gc
 import importlib
 import os
 import shutil
@@ -22,7 +23,6 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
-from unittest import mock
 
 import yaml
 
@@ -46,6 +46,8 @@ from dsm_bringup.graph import (
 from dsm_runtime.params_file import file_parameter
 
 if TYPE_CHECKING:
+    from collections.abc import Iterator
+
     from dsm_bringup.foxglove_bridge import FoxgloveBridge, LiveView
 
 VEHICLES = ('sim', 'external', 'hil')
@@ -335,7 +337,7 @@ def run_inprocess(plan: MissionPlan, params: list[Path], progress: Progress,
     from dsm_runtime.cli.bag import qos_overrides
     from dsm_runtime.ros import rclpy
 
-    with mock.patch.dict(os.environ, {'DSM_TRANSPORT': 'inprocess'}):
+    with _inprocess_transport():
         rclpy.init(args=_ros_cli(plan, params))
     nodes: list[Any] = []
     writer = None
@@ -359,14 +361,33 @@ def run_inprocess(plan: MissionPlan, params: list[Path], progress: Progress,
         for node in nodes:
             executor.add_node(node)
         limit = plan.duration if plan.vehicle == 'external' else None
+        # what start-up built (modules, the nodes, the riser model) lives through the run:
+        # frozen, the collector's full passes no longer walk it
+        gc.freeze()
         stop = _spin_until_signal(executor, rclpy, limit)
         return EXIT_SIGNAL_BASE + stop if stop else getattr(nodes[0], 'exit_status', 0)
     finally:
+        gc.unfreeze()
         if writer is not None:
             writer.close()
         for node in nodes:
             node.destroy_node()
         rclpy.try_shutdown()
+
+
+@contextlib.contextmanager
+def _inprocess_transport() -> Iterator[None]:
+    """DSM_TRANSPORT=inprocess while a context is made (it takes its transport from the
+    environment then), and the environment as it was after."""
+    previous = os.environ.get('DSM_TRANSPORT')
+    os.environ['DSM_TRANSPORT'] = 'inprocess'
+    try:
+        yield
+    finally:
+        if previous is None:
+            del os.environ['DSM_TRANSPORT']
+        else:
+            os.environ['DSM_TRANSPORT'] = previous
 
 
 def _foxglove_bridge(live: LiveView, sim_time: Any) -> FoxgloveBridge:
@@ -389,7 +410,7 @@ def check_overrides(plan: MissionPlan, params: list[Path]) -> None:
     from dsm_runtime.ros import rclpy
 
     nodes: list[Any] = []
-    with mock.patch.dict(os.environ, {'DSM_TRANSPORT': 'inprocess'}):
+    with _inprocess_transport():
         context = rclpy.context.Context()
         try:
             rclpy.init(args=_ros_cli(plan, params), context=context)
