@@ -18,6 +18,10 @@ import yaml
 
 from .errors import BagError
 
+# libyaml's loader and emitter where PyYAML has them (the same text, a fifth of the time)
+_LOADER = getattr(yaml, 'CSafeLoader', yaml.SafeLoader)
+_DUMPER = getattr(yaml, 'CSafeDumper', yaml.SafeDumper)
+
 INFINITE_DURATION: dict[str, int] = {'sec': 9223372036, 'nsec': 854775807}
 
 # In rmw enum order, so that the integers of version <= 8 metadata index them.
@@ -76,7 +80,7 @@ def qos_profiles_yaml(profiles: Iterable[object]) -> str:
     ]
     if not entries:
         return ''
-    return yaml.safe_dump(entries, default_flow_style=False, sort_keys=False).strip()
+    return yaml.dump(entries, Dumper=_DUMPER, default_flow_style=False, sort_keys=False).strip()
 
 
 def parse_qos_profiles(text: str | list | None, *, source: str) -> list[dict[str, Any]]:
@@ -85,7 +89,7 @@ def parse_qos_profiles(text: str | list | None, *, source: str) -> list[dict[str
         return []
     if isinstance(text, str):
         try:
-            loaded = yaml.safe_load(text)
+            loaded = yaml.load(text, Loader=_LOADER)
         except yaml.YAMLError as err:
             raise BagError(f'{source}: offered_qos_profiles is not valid YAML ({err})') from None
     else:
