@@ -35,7 +35,7 @@ setup(
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
-            'dsm = dsm_runtime.cli.main:run',
+            'dsm = dsm_runtime.cli.command:run',
         ],
         'dsm.verbs': [
             'topic = dsm_runtime.cli.topic:TopicVerb',

@@ -11,7 +11,6 @@ from __future__ import annotations
 import argparse
 import contextlib
 import datetime
-import gc
 import importlib
 import os
 import shutil
@@ -361,13 +360,9 @@ def run_inprocess(plan: MissionPlan, params: list[Path], progress: Progress,
         for node in nodes:
             executor.add_node(node)
         limit = plan.duration if plan.vehicle == 'external' else None
-        # what start-up built (modules, the nodes, the riser model) lives through the run:
-        # frozen, the collector's full passes no longer walk it
-        gc.freeze()
         stop = _spin_until_signal(executor, rclpy, limit)
         return EXIT_SIGNAL_BASE + stop if stop else getattr(nodes[0], 'exit_status', 0)
     finally:
-        gc.unfreeze()
         if writer is not None:
             writer.close()
         for node in nodes:

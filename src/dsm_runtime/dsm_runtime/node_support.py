@@ -9,7 +9,6 @@ init, spin, a one-line error and a non-zero status on a configuration error, cle
 from __future__ import annotations
 
 import dataclasses
-import gc
 import sys
 from collections.abc import Callable, Sequence
 from typing import Any, TypeVar
@@ -123,9 +122,6 @@ def run_node(factory: Callable[[], Any], args: Sequence[str] | None = None) -> i
     try:
         node = factory()
         check_command_line_parameters(node, sys.argv if args is None else list(args))
-        # what start-up built lives as long as the node: frozen, the collector's full
-        # passes during the spin no longer walk it
-        gc.freeze()
         rclpy.spin(node)
         status = getattr(node, 'exit_status', 0)
     except NodeConfigError as exc:
@@ -141,7 +137,6 @@ def run_node(factory: Callable[[], Any], args: Sequence[str] | None = None) -> i
         # (RCLError: the given context is not valid), on the shut-down context: a stop
         status = getattr(node, 'exit_status', 0)
     finally:
-        gc.unfreeze()
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()

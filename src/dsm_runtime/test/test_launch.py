@@ -231,7 +231,7 @@ def test_dsm_exec_bad_names_are_one_line_errors(package: Path) -> None:
 
 
 def test_resolve_executable_of_this_package() -> None:
-    assert resolve_executable('dsm_runtime', 'dsm').value == 'dsm_runtime.cli.main:run'
+    assert resolve_executable('dsm_runtime', 'dsm').value == 'dsm_runtime.cli.command:run'
 
 
 def test_launch_file_errors(tmp_path: Path) -> None:

@@ -9,7 +9,6 @@ and launch the same way.
 from __future__ import annotations
 
 import argparse
-import gc
 import sys
 from importlib import metadata
 from typing import Any
@@ -101,14 +100,5 @@ def main(argv: list[str] | None = None) -> int:
     return int(status or 0)
 
 
-def run() -> int:
-    """The `dsm` command: ``main`` on the process's arguments, then the objects it leaves
-    (numba's, scipy's, a mission's) frozen, so that the interpreter's exit frees them
-    without a last collection walking them all (a tenth of a short command's time)."""
-    status = main()
-    gc.freeze()
-    return status
-
-
 if __name__ == '__main__':
-    sys.exit(run())
+    sys.exit(main())
