@@ -27,7 +27,7 @@ def dsm(*args: str, env: dict[str, str] | None = None, timeout: float = 60
         ) -> subprocess.CompletedProcess:
     full_env = {**os.environ, 'DSM_RUNTIME': 'builtin', 'DSM_TRANSPORT': 'inprocess',
                 **(env or {})}
-    return subprocess.run([sys.executable, '-m', 'dsm_runtime.cli.main', *args], env=full_env,
+    return subprocess.run([sys.executable, '-m', 'dsm_runtime.cli.command', *args], env=full_env,
                           capture_output=True, text=True, timeout=timeout)
 
 
@@ -160,7 +160,7 @@ class Started:
     def __init__(self, *args: str, env: dict[str, str]) -> None:
         full_env = {**os.environ, 'DSM_RUNTIME': 'builtin', **env}
         self.process = subprocess.Popen(
-            [sys.executable, '-m', 'dsm_runtime.cli.main', *args], env=full_env,
+            [sys.executable, '-m', 'dsm_runtime.cli.command', *args], env=full_env,
             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         self.stdout_lines: list[str] = []
         self.stderr_lines: list[str] = []
