@@ -93,10 +93,10 @@ def bag_information(summary: BagSummary) -> dict[str, Any]:
 
 
 def dump_information(information: dict[str, Any]) -> str:
-    """Block-style YAML in key order, as rosbag2 writes it (by libyaml's emitter where
-    PyYAML has it: a tenth of the pure-Python one's time for a mission's parameters)."""
-    return yaml.dump(information, Dumper=getattr(yaml, 'CSafeDumper', yaml.SafeDumper),
-                     default_flow_style=False, sort_keys=False)
+    """Block-style YAML in key order, as rosbag2 writes it (by PyYAML's own emitter:
+    libyaml's folds long strings differently, and this text is also the MCAP's metadata
+    record, which stays the same to the byte)."""
+    return yaml.safe_dump(information, default_flow_style=False, sort_keys=False)
 
 
 def write_metadata(directory: Path, summary: BagSummary) -> None:
