@@ -2,10 +2,11 @@
 (:mod:`dsm_runtime.cli.main`).
 
 A command's start-up (numba, scipy, the message classes, the nodes) allocates long-lived
-objects by the million, and the collector's default of a pass every 700 allocations walked
-them over and over: 0.20 s of collections in the calm mission, 0.07 s with
-``STARTUP_GC_THRESHOLD``. At the exit the interpreter's last collection walked them all
-again (0.45-0.6 s after a mission); frozen, they are freed without it.
+objects by the hundred thousand, and the collector's default of a pass every 700
+allocations walked them over and over: 0.20 s of collections in the calm mission's start-up,
+0.11 s with ``STARTUP_GC_THRESHOLD``. At the exit the interpreter's last collection walked
+them all again (0.45-0.6 s after a mission); frozen, they are freed without it
+(docs/performance.md, start-up and exit).
 """
 
 from __future__ import annotations
