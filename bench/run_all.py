@@ -130,7 +130,7 @@ def mission_command(out: Path, duration: float, transport: str, tree: Tree,
                     scenario: Path | None = None) -> list[str]:
     """`dsm run` in process, over DDS, or on rclpy (in a shell with ROS and the tree's
     ``ros_install`` sourced: ros2 run nodes, ros2 bag record), in the sea of ``scenario`` if
-    given."""
+    given; the tree's own `dsm` console script where its venv has one, as a user runs it."""
     arguments = ['run', '--duration', str(duration), '--out', str(out), '--no-analysis',
                  '--quiet', *(['--inprocess'] if transport == 'inprocess' else []),
                  *(['--config', str(scenario)] if scenario is not None else [])]
@@ -139,6 +139,9 @@ def mission_command(out: Path, duration: float, transport: str, tree: Tree,
         return ['bash', '-c', f'source {shlex.quote(str(ROS_SETUP))} && source '
                 f'{shlex.quote(str(tree.ros_install / "setup.bash"))} && exec dsm '
                 f'{shlex.join(arguments)}']
+    script = Path(tree.python).with_name('dsm')
+    if script.is_file():
+        return [str(script), *arguments]
     return [tree.python, '-m', 'dsm_runtime.cli.main', *arguments]
 
 

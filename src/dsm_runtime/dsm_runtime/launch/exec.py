@@ -67,4 +67,6 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == '__main__':
-    sys.exit(main())
+    from dsm_runtime.process import run_process
+
+    sys.exit(run_process(main))
