@@ -27,13 +27,14 @@ import time
 from pathlib import Path
 from typing import Any
 
+from commands import dsm_command
 from figures import figure, print_figures
 
 REPO = Path(__file__).resolve().parent.parent
 
 
 def _dsm(*arguments: str) -> None:
-    result = subprocess.run([sys.executable, '-m', 'dsm_runtime.cli.main', *arguments],
+    result = subprocess.run([*dsm_command(sys.executable), *arguments],
                             capture_output=True, text=True, cwd=REPO)
     if result.returncode != 0:
         lines = result.stderr.strip().splitlines() or ['no output']

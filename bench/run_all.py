@@ -49,6 +49,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from commands import dsm_command
 from figures import figure
 
 from dsm_runtime.bag import BagReader
@@ -67,6 +68,7 @@ SCRIPTS: dict[str, tuple[list[str], list[str]]] = {
     'bench_compile': ([], ['--repeats', '1']),
     'bench_sweep': ([], ['--cases', '4', '--duration', '10']),
     'bench_riser_case': ([], ['--repeats', '1', '--duration', '60']),
+    'bench_startup': ([], ['--repeats', '2']),
 }
 MISSION = 'mission'
 ROS_SETUP = Path('/opt/ros/jazzy/env.sh')
@@ -139,10 +141,7 @@ def mission_command(out: Path, duration: float, transport: str, tree: Tree,
         return ['bash', '-c', f'source {shlex.quote(str(ROS_SETUP))} && source '
                 f'{shlex.quote(str(tree.ros_install / "setup.bash"))} && exec dsm '
                 f'{shlex.join(arguments)}']
-    script = Path(tree.python).with_name('dsm')
-    if script.is_file():
-        return [str(script), *arguments]
-    return [tree.python, '-m', 'dsm_runtime.cli.main', *arguments]
+    return [*dsm_command(tree.python), *arguments]
 
 
 def run_mission(out: Path, duration: float, transport: str, tree: Tree,
