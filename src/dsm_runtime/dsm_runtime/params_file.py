@@ -29,6 +29,9 @@ from dsm_runtime.arguments import (
 )
 
 PARAMS_KEY = 'ros__parameters'
+# libyaml's safe loader and emitter where PyYAML has them (the same data, a fifth of the time)
+YAML_LOADER = getattr(yaml, 'CSafeLoader', yaml.SafeLoader)
+YAML_DUMPER = getattr(yaml, 'CSafeDumper', yaml.SafeDumper)
 
 
 

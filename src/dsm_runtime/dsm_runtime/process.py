@@ -18,7 +18,7 @@ from collections.abc import Callable
 STARTUP_GC_THRESHOLD = 50_000
 
 
-def run_process(main: Callable[[], int | None]) -> int | None:
+def run_process(main: Callable[[], int]) -> int:
     """``main()`` (which does the process's imports) with the collector set for a process's
     life, then what is left frozen for the exit; ``main``'s exit status."""
     gc.set_threshold(STARTUP_GC_THRESHOLD, *gc.get_threshold()[1:])

@@ -14,7 +14,7 @@ from typing import Any
 
 import yaml
 
-from dsm_runtime.params_file import yaml_error_line
+from dsm_runtime.params_file import YAML_LOADER, yaml_error_line
 
 from .errors import BagError
 
@@ -128,9 +128,7 @@ def write_information(directory: Path, information: dict[str, Any]) -> None:
 def read_metadata(path: Path) -> dict[str, Any]:
     """The `rosbag2_bagfile_information` mapping of a metadata.yaml."""
     try:
-        # libyaml's loader where PyYAML has it: a tenth of the pure-Python one's time
-        loaded = yaml.load(path.read_text(encoding='utf-8'),
-                           Loader=getattr(yaml, 'CSafeLoader', yaml.SafeLoader))
+        loaded = yaml.load(path.read_text(encoding='utf-8'), Loader=YAML_LOADER)
     except yaml.YAMLError as err:
         where = yaml_error_line(err)
         raise BagError(f"'{path}'{where}: malformed YAML") from None

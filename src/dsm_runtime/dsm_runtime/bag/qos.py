@@ -16,11 +16,9 @@ from typing import Any
 
 import yaml
 
-from .errors import BagError
+from dsm_runtime.params_file import YAML_DUMPER, YAML_LOADER
 
-# libyaml's loader and emitter where PyYAML has them (the same text, a fifth of the time)
-_LOADER = getattr(yaml, 'CSafeLoader', yaml.SafeLoader)
-_DUMPER = getattr(yaml, 'CSafeDumper', yaml.SafeDumper)
+from .errors import BagError
 
 INFINITE_DURATION: dict[str, int] = {'sec': 9223372036, 'nsec': 854775807}
 
@@ -80,7 +78,7 @@ def qos_profiles_yaml(profiles: Iterable[object]) -> str:
     ]
     if not entries:
         return ''
-    return yaml.dump(entries, Dumper=_DUMPER, default_flow_style=False, sort_keys=False).strip()
+    return yaml.dump(entries, Dumper=YAML_DUMPER, default_flow_style=False, sort_keys=False).strip()
 
 
 def parse_qos_profiles(text: str | list | None, *, source: str) -> list[dict[str, Any]]:
@@ -89,7 +87,7 @@ def parse_qos_profiles(text: str | list | None, *, source: str) -> list[dict[str
         return []
     if isinstance(text, str):
         try:
-            loaded = yaml.load(text, Loader=_LOADER)
+            loaded = yaml.load(text, Loader=YAML_LOADER)
         except yaml.YAMLError as err:
             raise BagError(f'{source}: offered_qos_profiles is not valid YAML ({err})') from None
     else:

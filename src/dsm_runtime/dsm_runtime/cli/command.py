@@ -17,7 +17,7 @@ def _main() -> int:
 
 def run() -> int:
     """The `dsm` command on the process's arguments: its exit status."""
-    return int(run_process(_main) or 0)
+    return run_process(_main)
 
 
 if __name__ == '__main__':
