@@ -160,15 +160,18 @@ def test_iteration_matrix_kernel_matches_numpy(moving_state, ocean, lowered, end
         assert_blocks_close(stiff, new_stiff, 1e-12)
 
 
-def refreshed(integrators, state, ends, monkeypatch, turned=None):
+def refreshed(integrators, state, ends, monkeypatch, partial=False):
     """The matrices the integrators' ``_refresh`` at the state hands their solvers (which
-    do not factor them), the loads computed first as ``step`` does."""
+    do not factor them), the loads and (``partial``) the bodies' turns computed first as
+    ``step`` does."""
     matrices = []
     for integrator in integrators:
         monkeypatch.setattr(integrator.solver, "factor", matrices.append)
         integrator.reset()
-        integrator.forces(state, 0.0, *ends)
-        integrator._refresh(state, 0.1, *ends, turned=turned)
+        forces = integrator.forces(state, 0.0, *ends)
+        if partial:
+            integrator._staleness(forces.tension, state.rotation)
+        integrator._refresh(state, 0.1, *ends, partial=partial)
     return matrices
 
 
@@ -195,7 +198,7 @@ def test_compiled_refresh_matches_numpy(moving_state, monkeypatch):
     turned[[0, 100, 101, n - 1]] = True
     moved = s.copy()
     moved.rotation[turned] = np.matmul(s.rotation[turned], exp_so3(np.full((4, 3), 0.01)))
-    ref, new = refreshed((reference, integrator), moved, ends, monkeypatch, turned)
+    ref, new = refreshed((reference, integrator), moved, ends, monkeypatch, partial=True)
     assert_blocks_close(ref, new, 1e-12)
     assert_blocks_close(reference._stiffness, integrator._stiffness, 1e-12)
     assert integrator.partial_refreshes == reference.partial_refreshes == 1

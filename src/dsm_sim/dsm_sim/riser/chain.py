@@ -524,19 +524,11 @@ class ChainModel:
         differences."""
         r, rot = state.position, state.rotation
         if self.compiled:
-            c = self.connectors
-            index = np.arange(c.count) if subset is None else np.asarray(subset, dtype=np.int64)
-            stiff = np.empty((index.shape[0], 12, 12))
-            damp = np.empty((index.shape[0], 12, 12))
-            r, rot = np.ascontiguousarray(r), np.ascontiguousarray(rot)
-            if closed_form:
-                connector_tangent_kernel(c.stiffness, c.damping, c.anchor_prev, c.anchor_next,
-                                         r, rot, index, stiff, damp)
-            else:
-                connector_jacobian_kernel(c.stiffness, c.damping, c.anchor_prev,
-                                          c.anchor_next, r, rot, index, self._fd_rotations,
-                                          _FD_STEP, stiff, damp)
-            return stiff, damp
+            index = np.arange(self.connectors.count) if subset is None else np.asarray(
+                subset, dtype=np.int64)
+            blocks = (np.empty((index.shape[0], 12, 12)), np.empty((index.shape[0], 12, 12)))
+            self._compiled_connector_blocks(state, index, blocks, closed_form, in_place=False)
+            return blocks
         if subset is None:
             first, second = slice(0, -1), slice(1, None)
             table24, table12 = self._table24, self._table12
@@ -546,6 +538,33 @@ class ChainModel:
         ends = (r[first], rot[first], r[second], rot[second])
         return (self._connector_stiffness_fd(*ends, table24),
                 self._connector_damping(*ends, table12))
+
+    def update_connector_jacobians(self, state: ChainState, blocks: tuple[np.ndarray, np.ndarray],
+                                   subset: np.ndarray, *, closed_form: bool = False) -> None:
+        """Replace the blocks of the connectors ``subset`` in ``blocks`` (all connectors', as
+        ``connector_jacobians`` gives them) by those at ``state``; compiled, written by the
+        kernel in place."""
+        if self.compiled:
+            self._compiled_connector_blocks(state, subset, blocks, closed_form, in_place=True)
+            return
+        stiff, damp = self.connector_jacobians(state, subset, closed_form=closed_form)
+        blocks[0][subset] = stiff
+        blocks[1][subset] = damp
+
+    def _compiled_connector_blocks(self, state: ChainState, index: np.ndarray,
+                                   blocks: tuple[np.ndarray, np.ndarray], closed_form: bool,
+                                   in_place: bool) -> None:
+        """``connector_jacobians``' kernel call: the blocks of the connectors ``index`` into
+        ``blocks``, one per connector or (``in_place``) at their own rows."""
+        c = self.connectors
+        r, rot = np.ascontiguousarray(state.position), np.ascontiguousarray(state.rotation)
+        if closed_form:
+            connector_tangent_kernel(c.stiffness, c.damping, c.anchor_prev, c.anchor_next,
+                                     r, rot, index, *blocks, in_place)
+        else:
+            connector_jacobian_kernel(c.stiffness, c.damping, c.anchor_prev, c.anchor_next,
+                                      r, rot, index, self._fd_rotations, _FD_STEP, *blocks,
+                                      in_place)
 
     def _tiled_table(self, copies: int, subset: np.ndarray | None = None) -> ConnectorTable:
         """The connector table (or its rows ``subset``) repeated ``copies`` times."""

@@ -142,23 +142,25 @@ def _store_column(rows: tuple[Vec, Vec, Vec, Vec, Vec, Vec], rot_i: Mat, rot_j: 
 def connector_jacobian_kernel(
     stiffness: np.ndarray, damping: np.ndarray, anchor_prev: np.ndarray, anchor_next: np.ndarray,
     position: np.ndarray, rotation: np.ndarray, connectors: np.ndarray, fd_rotation: np.ndarray,
-    fd_step: float, stiff_out: np.ndarray, damp_out: np.ndarray,
+    fd_step: float, stiff_out: np.ndarray, damp_out: np.ndarray, in_place: bool,
 ) -> None:
     """Stiffness (central differences of step ``fd_step``; ``fd_rotation`` (2, 3, 3, 3): the
     body-frame perturbation rotations for the signs +, - and each axis) and damping (exact,
     unit velocities) 12 x 12 blocks of the connectors ``connectors`` (connector k joins
-    bodies k and k + 1) into ``stiff_out`` / ``damp_out`` (len(connectors), 12, 12)."""
+    bodies k and k + 1) into ``stiff_out`` / ``damp_out``: (len(connectors), 12, 12), or
+    ``in_place`` the blocks of all connectors, of which those of ``connectors`` are
+    replaced."""
     zero = (0.0, 0.0, 0.0)
     units = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
-    stiff_out[:] = 0.0
-    damp_out[:] = 0.0
     for m in range(connectors.shape[0]):
         n = connectors[m]
         k, c = stiffness[n], damping[n]
         ap, an = load_vec(anchor_prev[n]), load_vec(anchor_next[n])
         r_i, r_j = load_vec(position[n]), load_vec(position[n + 1])
         rot_i, rot_j = load_mat(rotation[n]), load_mat(rotation[n + 1])
-        out_k, out_d = stiff_out[m], damp_out[m]
+        out_k, out_d = (stiff_out[n], damp_out[n]) if in_place else (stiff_out[m], damp_out[m])
+        out_k[:] = 0.0
+        out_d[:] = 0.0
         for j in range(12):
             side, dof = j // 6, j % 6
             for sign_index in range(2):
@@ -265,10 +267,11 @@ def _tangent_columns(out: np.ndarray, col: int, gains: np.ndarray, grad: Mat, tu
 def connector_tangent_kernel(
     stiffness: np.ndarray, damping: np.ndarray, anchor_prev: np.ndarray, anchor_next: np.ndarray,
     position: np.ndarray, rotation: np.ndarray, connectors: np.ndarray,
-    stiff_out: np.ndarray, damp_out: np.ndarray,
+    stiff_out: np.ndarray, damp_out: np.ndarray, in_place: bool,
 ) -> None:
-    """The blocks of ``connector_jacobian_kernel`` by the derivatives in closed form, not by
-    differences (the spring blocks then differ by the differences' truncation error). With
+    """The blocks of ``connector_jacobian_kernel`` (into the outputs as it writes them) by
+    the derivatives in closed form, not by differences (the spring blocks then differ by
+    the differences' truncation error). With
     Q = R_i^T R_j, the local stretch l = R_i^T d and phi = log Q, the local force
     f = k_t l and moment m = k_r phi: dl = -R_i^T dr_i + [a + l]x dth_i + R_i^T dr_j
     - [Q b]x Q dth_j and dphi = -J_l^-1 dth_i + J_r^-1 dth_j (``log_jacobians``); the force
@@ -305,18 +308,19 @@ def connector_tangent_kernel(
                   madd(zero, mm(qt, skew_mat(f)), -1.0), madd(zero, mm(qt, skew_mat(mo)), -1.0),
                   zero)
         spin_j = (zero, zero, skew_mat(f_j), skew_mat(m_j), madd(zero, skew_mat(t_j), -1.0))
-        out = stiff_out[m]
+        row = n if in_place else m
+        out = stiff_out[row]
         _tangent_columns(out, 6, k, grad_j, zero, rot_i, qt, arm, b, f, none)
         _tangent_columns(out, 3, k, grad_ti, madd(zero, left, -1.0), rot_i, qt, arm, b, f,
                          spin_i)
         _tangent_columns(out, 9, k, grad_tj, right, rot_i, qt, arm, b, f, spin_j)
-        out = damp_out[m]
+        out = damp_out[row]
         _tangent_columns(out, 6, c, grad_j, zero, rot_i, qt, arm, b, (0.0, 0.0, 0.0), none)
         _tangent_columns(out, 3, c, grad_ti, ((-1.0, 0.0, 0.0), (0.0, -1.0, 0.0),
                                               (0.0, 0.0, -1.0)), rot_i, qt, arm, b,
                          (0.0, 0.0, 0.0), none)
         _tangent_columns(out, 9, c, grad_tj, q, rot_i, qt, arm, b, (0.0, 0.0, 0.0), none)
-        for block in (stiff_out[m], damp_out[m]):
+        for block in (stiff_out[row], damp_out[row]):
             for i in range(12):
                 for j in range(3):
                     block[i, j] = -block[i, 6 + j]

@@ -49,6 +49,7 @@ from dsm_sim.riser.step_kernel import (
     block_solve_kernel,
     staleness_kernel,
     theta_step_kernel,
+    turned_connectors_kernel,
 )
 from dsm_sim.validation import in_range, positive, positive_int
 
@@ -158,6 +159,7 @@ class ThetaIntegrator:
         self._stiffness: BlockMatrix | None = None
         self._blocks: tuple[np.ndarray, np.ndarray] | None = None
         self._assembly = ConnectorAssembly.empty(model.n_bodies)  # compiled: kept, updated
+        self._changed = np.empty(max(model.n_bodies - 1, 0), dtype=np.int64)
         self._h: float | None = None
         self._age = 0
         self._forces: ChainForces | None = None
@@ -178,14 +180,16 @@ class ThetaIntegrator:
         return self._forces
 
     def _refresh(self, state: ChainState, h: float, top: EndMotion | None,
-                 bottom: EndMotion | None, turned: np.ndarray | None = None) -> None:
-        """Rebuild the iteration matrix: every connector block, or (``turned``: a mask of
-        bodies) only the blocks of the connectors at the turned bodies; compiled, the
-        connectors' blocks, ``ChainModel.compiled_iteration_matrix`` (its connectors' part
-        updated at those connectors only) and the factorisation are four kernel calls."""
+                 bottom: EndMotion | None, partial: bool = False) -> None:
+        """Rebuild the iteration matrix: every connector block, or (``partial``) only the
+        blocks of the connectors at the bodies turned by more than half the limit (their
+        cosines in ``_alignment``); compiled, the connectors' blocks,
+        ``ChainModel.compiled_iteration_matrix`` (its connectors' part updated at those
+        connectors only) and the factorisation are four kernel calls (five when partial:
+        ``step_kernel.turned_connectors_kernel`` finds the connectors)."""
         forces = self.forces(state, 0.0, top, bottom)
         changed = None  # the connectors whose blocks are new: all
-        if turned is None or self._blocks is None:
+        if not partial or self._blocks is None:
             self._blocks = self.model.connector_jacobians(state, closed_form=self.closed_form)
             self._axes = state.rotation[:, :, 0].copy()
             tension = forces.tension
@@ -193,11 +197,17 @@ class ThetaIntegrator:
             self._tension_scale = np.abs(tension) + 0.01 * float(np.max(np.abs(tension))) + 1.0
             self._age = 0
         else:
-            changed = np.flatnonzero(turned[:-1] | turned[1:])  # connector k joins k and k + 1
-            jk, jd = self.model.connector_jacobians(state, changed, closed_form=self.closed_form)
-            self._blocks[0][changed] = jk
-            self._blocks[1][changed] = jd
-            self._axes[turned] = state.rotation[turned, :, 0]
+            if self.model.compiled:
+                count = turned_connectors_kernel(self._alignment, self._cos_batch,
+                                                 np.ascontiguousarray(state.rotation),
+                                                 self._axes, self._changed)
+                changed = self._changed[:count]
+            else:
+                turned = self._alignment < self._cos_batch
+                changed = np.flatnonzero(turned[:-1] | turned[1:])  # k joins k and k + 1
+                self._axes[turned] = state.rotation[turned, :, 0]
+            self.model.update_connector_jacobians(state, self._blocks, changed,
+                                                  closed_form=self.closed_form)
             self.partial_refreshes += 1
         th = self.theta
         a, b = h * th, (h * th) ** 2
@@ -236,7 +246,7 @@ class ThetaIntegrator:
             if change > _TENSION_CHANGE:
                 self._refresh(state, h, *start)
             elif aligned < self._cos_limit:  # with it, the bodies half as far turned
-                self._refresh(state, h, *start, turned=self._alignment < self._cos_batch)
+                self._refresh(state, h, *start, partial=True)
         self._age += 1
         if self.model.compiled:
             return self._compiled_step(state, h, t, forces, start, end)

@@ -314,9 +314,7 @@ class _PseudoTimeMatrix:
             return False
         turned = cosine < self._cos_batch
         subset = np.flatnonzero(turned[:-1] | turned[1:])  # connector k joins k and k + 1
-        stiff, damp = model.connector_jacobians(state, subset, closed_form=True)
-        self._blocks[0][subset] = stiff
-        self._blocks[1][subset] = damp
+        model.update_connector_jacobians(state, self._blocks, subset, closed_form=True)
         self._frames[turned] = state.rotation[turned]
         return True
 

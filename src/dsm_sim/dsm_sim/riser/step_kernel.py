@@ -256,6 +256,26 @@ def staleness_kernel(tension: np.ndarray, reference: np.ndarray, scale: np.ndarr
     return change, aligned
 
 
+@njit(cache=True, error_model="numpy")
+def turned_connectors_kernel(alignment: np.ndarray, limit: float, rotation: np.ndarray,
+                             axes: np.ndarray, connectors: np.ndarray) -> int:
+    """The connectors at the bodies turned beyond ``limit`` (a cosine of ``alignment``, as
+    ``staleness_kernel`` leaves it) into ``connectors`` (connector k joins bodies k and
+    k + 1), in order, and those bodies' axes R_k e_x into ``axes``. Returns their count."""
+    count = 0
+    previous = False
+    for k in range(alignment.shape[0]):
+        turned = alignment[k] < limit
+        if turned:
+            for i in range(3):
+                axes[k, i] = rotation[k, i, 0]
+        if k > 0 and (turned or previous):
+            connectors[count] = k - 1
+            count += 1
+        previous = turned
+    return count
+
+
 @njit(cache=True, error_model="numpy", no_cpython_wrapper=True)
 def end_forcing(rotation: np.ndarray, anchor: np.ndarray, spring: np.ndarray,
                 dp: Vec, dv: Vec) -> tuple[Vec, Vec]:
