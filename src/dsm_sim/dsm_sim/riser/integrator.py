@@ -101,34 +101,34 @@ class BandedBlockSolver:
 
 class BlockThomasSolver:
     """The same factorisation and solves by the compiled block Thomas algorithm
-    (``step_kernel``): block elimination without pivoting between blocks (each 6 x 6 block
-    LU-factored with partial pivoting), for the integrator's and the statics' matrices, whose
-    mass and stiffness blocks dominate their rows."""
+    (``step_kernel``): block elimination without pivoting between blocks (within each 6 x 6
+    block with partial pivoting), for the integrator's matrix, whose mass and stiffness
+    blocks dominate their rows; the statics, with its nearly free modes, keeps the banded
+    LAPACK solver."""
 
     def __init__(self, n_bodies: int) -> None:
         self.n_bodies = n_bodies
-        self._lu = np.empty((n_bodies, 6, 6))
-        self._order = np.empty((n_bodies, 6), dtype=np.int64)
-        self._coupling = np.empty((max(n_bodies - 1, 0), 6, 6))
-        self._lower: np.ndarray | None = None
+        self._inverse = np.empty((n_bodies, 6, 6))
+        self._gain = np.empty((max(n_bodies - 1, 0), 6, 6))
+        self._upper: np.ndarray | None = None
 
     def factor(self, mat: BlockMatrix) -> None:
-        self._lower = np.ascontiguousarray(mat.lower)
-        singular = block_factor_kernel(np.ascontiguousarray(mat.diag),
-                                       np.ascontiguousarray(mat.upper), self._lower, self._lu,
-                                       self._order, self._coupling)
+        self._upper = np.ascontiguousarray(mat.upper)
+        singular = block_factor_kernel(np.ascontiguousarray(mat.diag), self._upper,
+                                       np.ascontiguousarray(mat.lower), self._inverse,
+                                       self._gain)
         if singular >= 0:
-            self._lower = None
+            self._upper = None
             raise PhysicsDivergenceError(
                 "riser", f"singular iteration matrix (block {singular} of the elimination)")
 
     @property
-    def factors(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """The LU factors and row orders of the eliminated blocks D'_k, the couplings
-        W_k = D'_k^-1 U_k and the lower blocks L_k that ``block_solve_kernel`` solves with."""
-        if self._lower is None:
+    def factors(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The inverses D'_k^-1, gains G_k and upper blocks U_k that ``block_solve_kernel``
+        solves with."""
+        if self._upper is None:
             raise RuntimeError("BlockThomasSolver used before factor")
-        return self._lu, self._order, self._coupling, self._lower
+        return self._inverse, self._gain, self._upper
 
     def solve(self, rhs: np.ndarray) -> np.ndarray:
         out = np.empty((self.n_bodies, 6))

@@ -131,105 +131,92 @@ def advance_kernel(position: np.ndarray, rotation: np.ndarray, dq: np.ndarray,
 
 
 @njit(cache=True, error_model="numpy", no_cpython_wrapper=True)
-def _lu6(a: np.ndarray, order: np.ndarray) -> bool:
-    """P a = L U of a 6 x 6 matrix in place (Doolittle, partial pivoting): the multipliers of
-    the unit L below the diagonal, U above it and the reciprocals of U's diagonal on it;
-    ``order`` the permutation, (P x)_i = x[order[i]]. False if a is singular."""
+def _invert6(a: np.ndarray, m: np.ndarray, out: np.ndarray) -> bool:
+    """out = a^-1 for a 6 x 6 matrix (Gauss-Jordan, partial pivoting; ``m`` a 6 x 6
+    scratch array, overwritten); False if singular."""
     for i in range(6):
-        order[i] = i
+        for j in range(6):
+            m[i, j] = a[i, j]
+            out[i, j] = 0.0
+        out[i, i] = 1.0
     for col in range(6):
-        pivot, largest = col, abs(a[col, col])
+        pivot = col
         for row in range(col + 1, 6):
-            if abs(a[row, col]) > largest:
-                pivot, largest = row, abs(a[row, col])
-        if largest == 0.0 or not math.isfinite(largest):
+            if abs(m[row, col]) > abs(m[pivot, col]):
+                pivot = row
+        if m[pivot, col] == 0.0 or not math.isfinite(m[pivot, col]):
             return False
         if pivot != col:
-            order[col], order[pivot] = order[pivot], order[col]
             for j in range(6):
-                a[col, j], a[pivot, j] = a[pivot, j], a[col, j]
-        reciprocal = 1.0 / a[col, col]
-        for row in range(col + 1, 6):
-            f = a[row, col] * reciprocal
-            a[row, col] = f
-            for j in range(col + 1, 6):
-                a[row, j] -= f * a[col, j]
-        a[col, col] = reciprocal
+                m[col, j], m[pivot, j] = m[pivot, j], m[col, j]
+                out[col, j], out[pivot, j] = out[pivot, j], out[col, j]
+        scale = 1.0 / m[col, col]
+        for j in range(6):
+            m[col, j] *= scale
+            out[col, j] *= scale
+        for row in range(6):
+            if row != col and m[row, col] != 0.0:
+                f = m[row, col]
+                for j in range(6):
+                    m[row, j] -= f * m[col, j]
+                    out[row, j] -= f * out[col, j]
     return True
 
 
 @njit(cache=True, error_model="numpy")
 def block_factor_kernel(diag: np.ndarray, upper: np.ndarray, lower: np.ndarray,
-                        lu: np.ndarray, order: np.ndarray, coupling: np.ndarray) -> int:
-    """Block LU of the block-tridiagonal matrix (block Thomas algorithm): the eliminated
-    diagonal blocks D'_0 = D_0, D'_{k+1} = D_{k+1} - L_k W_k, each as ``_lu6``'s factors
-    in lu[k] and order[k], and the couplings W_k = D'_k^-1 U_k. Returns -1, or the first
-    block that is singular."""
+                        inverse: np.ndarray, gain: np.ndarray) -> int:
+    """Block LU of the block-tridiagonal matrix (block Thomas algorithm): the inverses of
+    the eliminated diagonal blocks D'_k (D'_0 = D_0, D'_{k+1} = D_{k+1} - G_k U_k) and the
+    gains G_k = L_k D'_k^-1. Returns -1, or the first block that is singular."""
     n = diag.shape[0]
-    lu[0] = diag[0]
+    pivot, scratch = diag[0].copy(), np.empty((6, 6))
     for k in range(n):
-        a, p = lu[k], order[k]
-        if not _lu6(a, p):
+        if not _invert6(pivot, scratch, inverse[k]):
             return k
         if k == n - 1:
             break
-        w = coupling[k]
-        # W = U^-1 L^-1 P U_k, six columns at a time
         for i in range(6):
             for j in range(6):
-                w[i, j] = upper[k, p[i], j]
-        for i in range(1, 6):
-            for m in range(i):
-                f = a[i, m]
-                for j in range(6):
-                    w[i, j] -= f * w[m, j]
-        for i in range(5, -1, -1):
-            for m in range(i + 1, 6):
-                f = a[i, m]
-                for j in range(6):
-                    w[i, j] -= f * w[m, j]
-            f = a[i, i]
-            for j in range(6):
-                w[i, j] *= f
-        for i in range(6):
-            for j in range(6):
-                acc = diag[k + 1, i, j]
+                acc = 0.0
                 for m in range(6):
-                    acc -= lower[k, i, m] * w[m, j]
-                lu[k + 1, i, j] = acc
+                    acc += lower[k, i, m] * inverse[k, m, j]
+                gain[k, i, j] = acc
+        for i in range(6):
+            for j in range(6):
+                acc = 0.0
+                for m in range(6):
+                    acc += gain[k, i, m] * upper[k, m, j]
+                pivot[i, j] = diag[k + 1, i, j] - acc
     return -1
 
 
 @njit(cache=True, error_model="numpy")
-def block_solve_kernel(lu: np.ndarray, order: np.ndarray, coupling: np.ndarray,
-                       lower: np.ndarray, rhs: np.ndarray, out: np.ndarray) -> None:
-    """x with A x = rhs (n, 6) from ``block_factor_kernel``'s factors and A's lower blocks:
-    z_k = D'_k^-1 (rhs_k - L_{k-1} z_{k-1}), then x_k = z_k - W_k x_{k+1}."""
+def block_solve_kernel(inverse: np.ndarray, gain: np.ndarray, upper: np.ndarray,
+                       rhs: np.ndarray, out: np.ndarray) -> None:
+    """x with A x = rhs (n, 6) from ``block_factor_kernel``'s factors."""
     n = rhs.shape[0]
-    b = np.empty(6)
-    for k in range(n):
+    y = rhs.copy()
+    for k in range(n - 1):
         for i in range(6):
-            acc = rhs[k, i]
-            if k > 0:
-                for j in range(6):
-                    acc -= lower[k - 1, i, j] * out[k - 1, j]
-            b[i] = acc
-        a, p, x = lu[k], order[k], out[k]
-        for i in range(6):
-            acc = b[p[i]]
-            for m in range(i):
-                acc -= a[i, m] * x[m]
-            x[i] = acc
-        for i in range(5, -1, -1):
-            acc = x[i]
-            for m in range(i + 1, 6):
-                acc -= a[i, m] * x[m]
-            x[i] = acc * a[i, i]
-    for k in range(n - 2, -1, -1):
-        for i in range(6):
-            acc = out[k, i]
+            acc = 0.0
             for j in range(6):
-                acc -= coupling[k, i, j] * out[k + 1, j]
+                acc += gain[k, i, j] * y[k, j]
+            y[k + 1, i] -= acc
+    r = np.empty(6)
+    for k in range(n - 1, -1, -1):
+        for i in range(6):
+            r[i] = y[k, i]
+        if k < n - 1:
+            for i in range(6):
+                acc = 0.0
+                for j in range(6):
+                    acc += upper[k, i, j] * out[k + 1, j]
+                r[i] -= acc
+        for i in range(6):
+            acc = 0.0
+            for j in range(6):
+                acc += inverse[k, i, j] * r[j]
             out[k, i] = acc
 
 
@@ -289,10 +276,9 @@ def end_forcing(rotation: np.ndarray, anchor: np.ndarray, spring: np.ndarray,
 @njit(cache=True, error_model="numpy")
 def theta_step_kernel(
     position: np.ndarray, rotation: np.ndarray, velocity: np.ndarray, body_rate: np.ndarray,
-    generalized: np.ndarray, lu: np.ndarray, order: np.ndarray, coupling: np.ndarray,
-    lower: np.ndarray, stiffness_diag: np.ndarray, stiffness_upper: np.ndarray,
-    stiffness_lower: np.ndarray, end_anchor: np.ndarray, end_spring: np.ndarray,
-    start_kind: np.ndarray,
+    generalized: np.ndarray, inverse: np.ndarray, gain: np.ndarray, upper: np.ndarray,
+    stiffness_diag: np.ndarray, stiffness_upper: np.ndarray, stiffness_lower: np.ndarray,
+    end_anchor: np.ndarray, end_spring: np.ndarray, start_kind: np.ndarray,
     start_motion: np.ndarray, end_kind: np.ndarray, end_motion: np.ndarray, h: float,
     theta: float, new_position: np.ndarray, new_rotation: np.ndarray,
     new_velocity: np.ndarray, new_body_rate: np.ndarray,
@@ -326,7 +312,7 @@ def theta_step_kernel(
             rhs[k, i] += (h * theta) * f[i]
             rhs[k, 3 + i] += (h * theta) * torque[i]
     du = np.empty((n, 6))
-    block_solve_kernel(lu, order, coupling, lower, rhs, du)
+    block_solve_kernel(inverse, gain, upper, rhs, du)
     dq = np.empty((n, 6))
     for k in range(n):
         for i in range(6):
