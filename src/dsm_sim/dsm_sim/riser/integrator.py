@@ -102,9 +102,8 @@ class BandedBlockSolver:
 class BlockThomasSolver:
     """The same factorisation and solves by the compiled block Thomas algorithm
     (``step_kernel``): block elimination without pivoting between blocks (within each 6 x 6
-    block with partial pivoting), for the integrator's matrix, whose mass and stiffness
-    blocks dominate their rows; the statics, with its nearly free modes, keeps the banded
-    LAPACK solver."""
+    block with partial pivoting), for the integrator's and the statics' matrices, whose mass
+    and stiffness blocks dominate their rows (``statics._solver``)."""
 
     def __init__(self, n_bodies: int) -> None:
         self.n_bodies = n_bodies
