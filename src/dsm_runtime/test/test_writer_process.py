@@ -3,6 +3,7 @@ parent is killed."""
 
 from __future__ import annotations
 
+import fcntl
 import random
 import signal
 import subprocess
@@ -146,3 +147,14 @@ def test_a_parent_killed_outright_leaves_a_finalised_bag(tmp_path: Path) -> None
     assert reader.finalised
     values = [messages.deserialize(d, STRING).data for _, _, _, d in reader.messages()]
     assert values == [str(i) for i in range(2000)]
+
+
+@pytest.mark.skipif(not hasattr(fcntl, 'F_GETPIPE_SZ'),
+                    reason='the pipe buffer size is set on Linux only')
+def test_the_pipe_to_the_child_holds_a_batch(tmp_path: Path) -> None:
+    """A batch (512 messages of a mission, about 400 kB) is sent without waiting for the child
+    to read it: the pipe holds 1 MiB where the system allows it, else the system's size."""
+    allowed = int(Path('/proc/sys/fs/pipe-max-size').read_text())
+    with BagWriterProcess(tmp_path / 'bag') as writer:
+        size = fcntl.fcntl(writer._to_child.fileno(), fcntl.F_GETPIPE_SZ)
+    assert size == 1024 * 1024 if allowed >= 1024 * 1024 else size >= 4096

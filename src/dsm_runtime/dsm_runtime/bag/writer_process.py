@@ -17,6 +17,8 @@ finalised bag.
 from __future__ import annotations
 
 import atexit
+import contextlib
+import fcntl
 import os
 import pickle
 import signal
@@ -38,6 +40,20 @@ from .writer import (
     make_bag_directory,
     type_definition,
 )
+
+# the pipe to the child holds a whole batch (512 messages of a mission are about 400 kB),
+# so that sending one does not wait for the child to read it (Linux: up to
+# /proc/sys/fs/pipe-max-size, 1 MiB unless raised; elsewhere the system's size)
+_PIPE_SIZE = 1024 * 1024
+
+
+def _enlarge_pipe(fd: int) -> None:
+    """Ask for a pipe buffer of _PIPE_SIZE where the system lets a process set it."""
+    set_size = getattr(fcntl, 'F_SETPIPE_SZ', None)
+    if set_size is None:
+        return
+    with contextlib.suppress(OSError):  # above the system's limit for this user: the default
+        fcntl.fcntl(fd, set_size, _PIPE_SIZE)
 
 
 class BagWriterProcess:
@@ -63,6 +79,7 @@ class BagWriterProcess:
         self._child = subprocess.Popen(
             [sys.executable, '-m', 'dsm_runtime.bag.writer_process'],
             stdin=subprocess.PIPE, stdout=subprocess.PIPE, close_fds=True)
+        _enlarge_pipe(self._child.stdin.fileno())
         self._to_child = Connection(os.dup(self._child.stdin.fileno()), readable=False)
         self._from_child = Connection(os.dup(self._child.stdout.fileno()), writable=False)
         self._child.stdin.close()
