@@ -269,9 +269,10 @@ def connector_tangent_kernel(
     position: np.ndarray, rotation: np.ndarray, connectors: np.ndarray,
     stiff_out: np.ndarray, damp_out: np.ndarray, in_place: bool,
 ) -> None:
-    """The blocks of ``connector_jacobian_kernel`` (into the outputs as it writes them) by
-    the derivatives in closed form, not by differences (the spring blocks then differ by
-    the differences' truncation error). With
+    """The blocks of ``connector_jacobian_kernel``, into the outputs as it writes them (one
+    per connector, or ``in_place`` at the connectors' own rows), by the derivatives in
+    closed form, not by differences (the spring blocks then differ by the differences'
+    truncation error). With
     Q = R_i^T R_j, the local stretch l = R_i^T d and phi = log Q, the local force
     f = k_t l and moment m = k_r phi: dl = -R_i^T dr_i + [a + l]x dth_i + R_i^T dr_j
     - [Q b]x Q dth_j and dphi = -J_l^-1 dth_i + J_r^-1 dth_j (``log_jacobians``); the force
