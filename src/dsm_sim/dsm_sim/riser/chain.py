@@ -522,7 +522,6 @@ class ChainModel:
         (``connector_kernel.connector_tangent_kernel``, a fifth of the differences' cost,
         the same blocks to their truncation error); the numpy reference takes the
         differences."""
-        r, rot = state.position, state.rotation
         if self.compiled:
             index = np.arange(self.connectors.count) if subset is None else np.asarray(
                 subset, dtype=np.int64)
@@ -535,6 +534,7 @@ class ChainModel:
         else:
             first, second = subset, subset + 1
             table24, table12 = self._tiled_table(24, subset), self._tiled_table(12, subset)
+        r, rot = state.position, state.rotation
         ends = (r[first], rot[first], r[second], rot[second])
         return (self._connector_stiffness_fd(*ends, table24),
                 self._connector_damping(*ends, table12))
