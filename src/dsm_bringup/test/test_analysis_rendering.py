@@ -9,10 +9,10 @@ import os
 import numpy as np
 import pytest
 
-from dsm_bringup.analysis import plots, rendering
+from dsm_bringup.analysis import plots, rendering, two_cores
 from dsm_bringup.analysis.metrics import MissionSeries
 
-pytestmark = pytest.mark.skipif(not rendering.can_fork(), reason='no fork or a single core')
+pytestmark = pytest.mark.skipif(not two_cores.can_fork(), reason='no fork or a single core')
 
 
 def series() -> MissionSeries:
@@ -51,7 +51,7 @@ def test_two_processes_draw_what_one_draws(drawn: dict[str, bytes]) -> None:
 
 def test_figures_of_a_child_that_dies_are_drawn_here(drawn: dict[str, bytes],
                                                      monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setattr(rendering, '_render_child', lambda series, sender: os._exit(3))
+    monkeypatch.setattr(two_cores, '_child', lambda work, sender: os._exit(3))
     assert rendering.render_figures(series()) == drawn
 
 
@@ -68,9 +68,9 @@ def test_an_error_drawing_here_is_raised_and_leaves_no_child(
 
 def test_with_another_thread_running_nothing_is_forked(drawn: dict[str, bytes],
                                                        monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setattr(rendering.threading, 'active_count', lambda: 2)
-    assert not rendering.can_fork()
-    monkeypatch.setattr(rendering, '_render_child', lambda series, sender: os._exit(3))
+    monkeypatch.setattr(two_cores.threading, 'active_count', lambda: 2)
+    assert not two_cores.can_fork()
+    monkeypatch.setattr(two_cores, '_child', lambda work, sender: os._exit(3))
     forks = []
     monkeypatch.setattr(multiprocessing.get_context('fork'), 'Process',
                         lambda *a, **k: forks.append(a))

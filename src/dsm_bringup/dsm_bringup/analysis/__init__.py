@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib
 import json
 import math
 import time
@@ -43,11 +44,12 @@ def analyze_bag(bag: Path, json_path: Path | None = None, plots_dir: Path | None
     """Compute the mission metrics of ``bag``; write the JSON, the plots and the HTML page
     if asked."""
     start = time.perf_counter()
-    series, custom = read_series(bag)
+    figures = plots_dir is not None or html_path is not None
+    series, custom = read_series(bag, meanwhile=_import_figures if figures else None)
     metrics = mission_metrics(series, run_info(custom))
     metrics['analysis_s'] = time.perf_counter() - start
     metrics['bag_warnings'] = series.bag_warnings
-    if plots_dir is not None or html_path is not None:
+    if figures:
         from dsm_bringup.analysis.plots import write_plots
         from dsm_bringup.analysis.rendering import render_figures
 
@@ -60,6 +62,11 @@ def analyze_bag(bag: Path, json_path: Path | None = None, plots_dir: Path | None
         json_path.parent.mkdir(parents=True, exist_ok=True)
         json_path.write_text(json.dumps(_json_safe(metrics), indent=2) + '\n')
     return metrics
+
+
+def _import_figures() -> None:
+    """Import the figures' modules (matplotlib), while the bag is read."""
+    importlib.import_module('dsm_bringup.analysis.rendering')
 
 
 def write_html(bag: Path, path: Path, metrics: dict[str, Any], custom: dict[str, str],

@@ -3,12 +3,14 @@
 from __future__ import annotations
 
 from collections import defaultdict
+from collections.abc import Callable, Iterable
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from dsm_bringup.analysis.metrics import MissionSeries, sag_bend
+from dsm_bringup.analysis.two_cores import can_fork, split
 from dsm_runtime.bag import BagDecoder, BagReader
 from dsm_runtime.geometry import rpy_from_quaternion
 
@@ -70,28 +72,54 @@ def _stacked(rows: list) -> np.ndarray:
     return np.vstack(rows).astype(float, copy=False) if rows else np.zeros((0, 0))
 
 
-def read_series(bag: Path) -> tuple[MissionSeries, dict[str, Any]]:
-    """Return the mission series and the bag's custom metadata (run information)."""
+# the topics a forked child reads (``two_cores``) while this process reads the others and
+# does its other work: about half of the decoding, the larger half
+CHILD_TOPICS = ('markers', 'vessel', 'odom', 'wrench', 'path', 'events')
+
+
+def read_series(bag: Path, meanwhile: Callable[[], object] | None = None
+                ) -> tuple[MissionSeries, dict[str, Any]]:
+    """Return the mission series and the bag's custom metadata (run information).
+    ``meanwhile``: other work of this process (`dsm analyze` imports the figures' modules),
+    done while a child reads ``CHILD_TOPICS`` where one can be forked."""
     reader = BagReader(bag)
+    if can_fork():
+        here = [name for name in TOPICS if name not in CHILD_TOPICS]
+
+        def mine() -> dict[str, Any]:
+            if meanwhile is not None:
+                meanwhile()
+            return _read_fields(reader, here)
+
+        fields, theirs = split(mine, lambda: _read_fields(reader, CHILD_TOPICS))
+        fields.update(theirs)
+    else:  # one pass over the bag
+        if meanwhile is not None:
+            meanwhile()
+        fields = _read_fields(reader, TOPICS)
+    series = MissionSeries(**fields, bag_warnings=list(reader.warnings))
+    return series, dict(reader.custom_data or {})
+
+
+def _read_fields(reader: BagReader, names: Iterable[str]) -> dict[str, Any]:
+    """The ``MissionSeries`` fields of the topics ``names`` (keys of ``TOPICS``)."""
     decoder = BagDecoder(reader)
-    cols = {name: _Columns() for name in TOPICS}
-    by_topic = {topic: name for name, topic in TOPICS.items()}
-    path_xy = np.zeros((0, 2))
-    path_length = float('nan')  # m, as the tracker reports it
-    for topic, type_name, _, data in reader.messages(topics=list(TOPICS.values())):
+    cols = {name: _Columns() for name in names}
+    by_topic = {TOPICS[name]: name for name in cols}
+    for topic, type_name, _, data in reader.messages(topics=list(by_topic)):
         name = by_topic[topic]
         msg = decoder.decode(data, type_name)
         c = cols[name]
         if name == 'tracking_error':
-            c.add(t=_stamp(msg), e=msg.e, segment_type=msg.segment_type, progress=msg.progress)
-            path_length = msg.path_length
+            c.add(t=_stamp(msg), e=msg.e, segment_type=msg.segment_type, progress=msg.progress,
+                  path_length=msg.path_length)
         elif name == 'odom':
             p = msg.pose.pose.position
             c.add(t=_stamp(msg), xy=(p.x, p.y))
         elif name == 'path':
-            path_xy = np.array(
+            c.add(xy=np.array(
                 [(ps.pose.position.x, ps.pose.position.y) for ps in msg.poses], dtype=float
-            ).reshape(-1, 2)
+            ).reshape(-1, 2))
         elif name == 'slip':
             c.add(
                 t=_stamp(msg),
@@ -129,45 +157,51 @@ def read_series(bag: Path) -> tuple[MissionSeries, dict[str, Any]]:
         elif name == 'events':
             c.add(event={'t': _stamp(msg), 'level': int(msg.level), 'source': msg.source,
                          'code': msg.code, 'text': msg.text})
-    modules = cols['riser'].rows.get('modules', [])
-    riser = cols['riser'].rows
-    n_modules = len(modules[0]) if modules else 0
-    series = MissionSeries(
-        t_tracking=cols['tracking_error'].array('t'),
-        e=cols['tracking_error'].array('e'),
-        segment_type=cols['tracking_error'].array('segment_type').astype(int),
-        t_odom=cols['odom'].array('t'),
-        vehicle_xy=cols['odom'].array('xy', 2),
-        path_xy=path_xy,
-        t_slip=cols['slip'].array('t'),
-        slip=cols['slip'].array('slip', 2),
-        track_speed=cols['slip'].array('speed', 2),
-        t_riser=cols['riser'].array('t'),
-        rigid_angle=cols['riser'].array('rigid_angle'),
-        top_tension=cols['riser'].array('top_tension'),
-        buffer_xyz=cols['riser'].array('buffer', 3),
-        modules_xyz=(
-            np.asarray(modules, dtype=float) if modules else np.zeros((0, n_modules, 3))
-        ),
-        riser_arc=np.asarray(riser['arc'][0], dtype=float) if riser.get('arc') else np.zeros(0),
-        effective_tension=_stacked(riser.get('tension', [])),
-        bending_moment=_stacked(riser.get('moment', [])),
-        utilisation=_stacked(riser.get('utilisation', [])),
-        hose_bend_radius=_stacked(riser.get('bend_radius', [])),
-        hose_minimum_bend_radius=(float(riser['minimum_bend_radius'][0])
-                                  if riser.get('minimum_bend_radius') else float('nan')),
-        t_vessel=cols['vessel'].array('t'),
-        vessel_xy=cols['vessel'].array('xy', 2),
-        vessel_z=cols['vessel'].array('z'),
-        vessel_rpy=cols['vessel'].array('rpy', 3),
-        t_wrench=cols['wrench'].array('t'),
-        force_body=cols['wrench'].array('force', 3),
-        t_hose=cols['markers'].array('t'),
-        hose_lowest_z=cols['markers'].array('lowest'),
-        hose_resting_m=cols['markers'].array('resting'),
-        progress=cols['tracking_error'].array('progress'),
-        path_length=path_length,
-        events=cols['events'].rows.get('event', []),
-        bag_warnings=list(reader.warnings),
-    )
-    return series, dict(reader.custom_data or {})
+    fields: dict[str, Any] = {}
+    for name, c in cols.items():
+        fields.update(_fields(name, c))
+    return fields
+
+
+def _fields(name: str, c: _Columns) -> dict[str, Any]:
+    """The ``MissionSeries`` fields of topic ``name`` from its columns."""
+    rows = c.rows
+    if name == 'tracking_error':
+        lengths = rows.get('path_length')
+        return {'t_tracking': c.array('t'), 'e': c.array('e'),
+                'segment_type': c.array('segment_type').astype(int),
+                'progress': c.array('progress'),
+                'path_length': lengths[-1] if lengths else float('nan')}  # m, as tracked
+    if name == 'odom':
+        return {'t_odom': c.array('t'), 'vehicle_xy': c.array('xy', 2)}
+    if name == 'path':
+        return {'path_xy': rows['xy'][-1] if rows.get('xy') else np.zeros((0, 2))}
+    if name == 'slip':
+        return {'t_slip': c.array('t'), 'slip': c.array('slip', 2),
+                'track_speed': c.array('speed', 2)}
+    if name == 'riser':
+        modules = rows.get('modules', [])
+        n_modules = len(modules[0]) if modules else 0
+        return {
+            't_riser': c.array('t'), 'rigid_angle': c.array('rigid_angle'),
+            'top_tension': c.array('top_tension'), 'buffer_xyz': c.array('buffer', 3),
+            'modules_xyz': (np.asarray(modules, dtype=float) if modules
+                            else np.zeros((0, n_modules, 3))),
+            'riser_arc': (np.asarray(rows['arc'][0], dtype=float) if rows.get('arc')
+                          else np.zeros(0)),
+            'effective_tension': _stacked(rows.get('tension', [])),
+            'bending_moment': _stacked(rows.get('moment', [])),
+            'utilisation': _stacked(rows.get('utilisation', [])),
+            'hose_bend_radius': _stacked(rows.get('bend_radius', [])),
+            'hose_minimum_bend_radius': (float(rows['minimum_bend_radius'][0])
+                                         if rows.get('minimum_bend_radius') else float('nan')),
+        }
+    if name == 'vessel':
+        return {'t_vessel': c.array('t'), 'vessel_xy': c.array('xy', 2),
+                'vessel_z': c.array('z'), 'vessel_rpy': c.array('rpy', 3)}
+    if name == 'wrench':
+        return {'t_wrench': c.array('t'), 'force_body': c.array('force', 3)}
+    if name == 'markers':
+        return {'t_hose': c.array('t'), 'hose_lowest_z': c.array('lowest'),
+                'hose_resting_m': c.array('resting')}
+    return {'events': rows.get('event', [])}
