@@ -72,8 +72,8 @@ def _stacked(rows: list) -> np.ndarray:
     return np.vstack(rows).astype(float, copy=False) if rows else np.zeros((0, 0))
 
 
-# the topics a forked child reads (``two_cores``) while this process reads the others and
-# does its other work: about half of the decoding, the larger half
+# the topics a forked child reads (``two_cores``) while this process reads the others: the
+# larger share of the decoding, as this process also does its ``meanwhile`` work
 CHILD_TOPICS = ('markers', 'vessel', 'odom', 'wrench', 'path', 'events')
 
 
