@@ -699,6 +699,12 @@ class ChainModel:
         return energy
 
 
+def connectors_at(turned: np.ndarray) -> np.ndarray:
+    """The connectors, in order, at the bodies of the mask ``turned`` (connector k joins
+    bodies k and k + 1; compiled, ``step_kernel.turned_connectors_kernel``)."""
+    return np.flatnonzero(turned[:-1] | turned[1:])
+
+
 def _to_body(block: np.ndarray, rot_row: np.ndarray, rot_col: np.ndarray) -> np.ndarray:
     """A world-frame 6 x 6 Jacobian block with torque rows and rotation columns in the body
     frames (rows of the body with orientation rot_row, columns of rot_col)."""

@@ -43,6 +43,7 @@ from dsm_sim.riser.chain import (
     ChainState,
     ConnectorAssembly,
     EndMotion,
+    connectors_at,
 )
 from dsm_sim.riser.step_kernel import (
     block_factor_kernel,
@@ -203,7 +204,7 @@ class ThetaIntegrator:
                 changed = self._changed[:count]
             else:
                 turned = self._alignment < self._cos_batch
-                changed = np.flatnonzero(turned[:-1] | turned[1:])  # k joins k and k + 1
+                changed = connectors_at(turned)
                 self._axes[turned] = state.rotation[turned, :, 0]
             self.model.update_connector_jacobians(state, self._blocks, changed,
                                                   closed_form=self.closed_form)

@@ -32,7 +32,14 @@ from typing import Any
 import numpy as np
 
 from dsm_sim.errors import PhysicsDivergenceError
-from dsm_sim.riser.chain import BlockMatrix, ChainForces, ChainModel, ChainState, EndMotion
+from dsm_sim.riser.chain import (
+    BlockMatrix,
+    ChainForces,
+    ChainModel,
+    ChainState,
+    EndMotion,
+    connectors_at,
+)
 from dsm_sim.riser.integrator import BandedBlockSolver, BlockThomasSolver
 from dsm_sim.riser.rotation import log_so3
 from dsm_sim.riser.step_kernel import advance_kernel
@@ -313,8 +320,8 @@ class _PseudoTimeMatrix:
         if float(np.min(cosine)) >= self._cos_limit:
             return False
         turned = cosine < self._cos_batch
-        subset = np.flatnonzero(turned[:-1] | turned[1:])  # connector k joins k and k + 1
-        model.update_connector_jacobians(state, self._blocks, subset, closed_form=True)
+        model.update_connector_jacobians(state, self._blocks, connectors_at(turned),
+                                         closed_form=True)
         self._frames[turned] = state.rotation[turned]
         return True
 
