@@ -83,20 +83,18 @@ def read_series(bag: Path, meanwhile: Callable[[], object] | None = None
     ``meanwhile``: other work of this process (`dsm analyze` imports the figures' modules),
     done while a child reads ``CHILD_TOPICS`` where one can be forked."""
     reader = BagReader(bag)
-    if can_fork():
-        here = [name for name in TOPICS if name not in CHILD_TOPICS]
 
-        def mine() -> dict[str, Any]:
-            if meanwhile is not None:
-                meanwhile()
-            return _read_fields(reader, here)
-
-        fields, theirs = split(mine, lambda: _read_fields(reader, CHILD_TOPICS))
-        fields.update(theirs)
-    else:  # one pass over the bag
+    def here(names: Iterable[str]) -> dict[str, Any]:
         if meanwhile is not None:
             meanwhile()
-        fields = _read_fields(reader, TOPICS)
+        return _read_fields(reader, names)
+
+    if can_fork():
+        fields, theirs = split(lambda: here([n for n in TOPICS if n not in CHILD_TOPICS]),
+                               lambda: _read_fields(reader, CHILD_TOPICS))
+        fields.update(theirs)
+    else:  # one pass over the bag
+        fields = here(TOPICS)
     series = MissionSeries(**fields, bag_warnings=list(reader.warnings))
     return series, dict(reader.custom_data or {})
 
