@@ -339,6 +339,26 @@ def test_block_thomas_solver_matches_lapack_on_the_iteration_matrix(moving_state
         thomas.factor(singular)
 
 
+def test_block_thomas_solver_pivots_within_its_blocks():
+    """Diagonal blocks whose rows are permuted (every pivot off the diagonal): the inverses
+    the elimination keeps are numpy's, and the solve is LAPACK's."""
+    from dsm_sim.riser.integrator import BandedBlockSolver, BlockThomasSolver
+
+    rng = np.random.default_rng(11)
+    n = 7
+    dominant = np.eye(6) * 50.0 + rng.standard_normal((n, 6, 6))
+    diag = np.stack([block[rng.permutation(6)] for block in dominant])
+    upper, lower = rng.standard_normal((2, n - 1, 6, 6))
+    mat = BlockMatrix(diag, upper, lower)
+    lapack, thomas = BandedBlockSolver(n), BlockThomasSolver(n)
+    lapack.factor(mat)
+    thomas.factor(mat)
+    inverse, _, _ = thomas.factors
+    assert np.allclose(inverse[0], np.linalg.inv(diag[0]), rtol=0, atol=1e-14)
+    rhs = rng.standard_normal((n, 6))
+    assert np.allclose(thomas.solve(rhs), lapack.solve(rhs), rtol=1e-10, atol=1e-13)
+
+
 def test_outputs_compiled_are_the_numpy_reference_s_bits(static_state):
     """``output_geometry_kernel`` does the reference's arithmetic: every output the same to
     the bit, after a few steps with the ends drifting."""

@@ -131,35 +131,40 @@ def advance_kernel(position: np.ndarray, rotation: np.ndarray, dq: np.ndarray,
 
 
 @njit(cache=True, error_model="numpy", no_cpython_wrapper=True)
-def _invert6(a: np.ndarray, m: np.ndarray, out: np.ndarray) -> bool:
-    """out = a^-1 for a 6 x 6 matrix (Gauss-Jordan, partial pivoting; ``m`` a 6 x 6
-    scratch array, overwritten); False if singular."""
+def _invert6(a: np.ndarray, rows: np.ndarray, out: np.ndarray) -> bool:
+    """out = a^-1 for a 6 x 6 matrix (Gauss-Jordan in place, partial pivoting: the pivot
+    rows go into ``rows``, an int64 scratch of 6, and their swaps are undone on the columns
+    at the end); False if singular."""
     for i in range(6):
         for j in range(6):
-            m[i, j] = a[i, j]
-            out[i, j] = 0.0
-        out[i, i] = 1.0
+            out[i, j] = a[i, j]
     for col in range(6):
         pivot = col
         for row in range(col + 1, 6):
-            if abs(m[row, col]) > abs(m[pivot, col]):
+            if abs(out[row, col]) > abs(out[pivot, col]):
                 pivot = row
-        if m[pivot, col] == 0.0 or not math.isfinite(m[pivot, col]):
+        p = out[pivot, col]
+        if p == 0.0 or not math.isfinite(p):
             return False
+        rows[col] = pivot
         if pivot != col:
             for j in range(6):
-                m[col, j], m[pivot, j] = m[pivot, j], m[col, j]
                 out[col, j], out[pivot, j] = out[pivot, j], out[col, j]
-        scale = 1.0 / m[col, col]
+        scale = 1.0 / p
+        out[col, col] = 1.0
         for j in range(6):
-            m[col, j] *= scale
             out[col, j] *= scale
         for row in range(6):
-            if row != col and m[row, col] != 0.0:
-                f = m[row, col]
+            if row != col and out[row, col] != 0.0:
+                f = out[row, col]
+                out[row, col] = 0.0
                 for j in range(6):
-                    m[row, j] -= f * m[col, j]
                     out[row, j] -= f * out[col, j]
+    for col in range(5, -1, -1):
+        q = rows[col]
+        if q != col:
+            for i in range(6):
+                out[i, col], out[i, q] = out[i, q], out[i, col]
     return True
 
 
@@ -168,26 +173,33 @@ def block_factor_kernel(diag: np.ndarray, upper: np.ndarray, lower: np.ndarray,
                         inverse: np.ndarray, gain: np.ndarray) -> int:
     """Block LU of the block-tridiagonal matrix (block Thomas algorithm): the inverses of
     the eliminated diagonal blocks D'_k (D'_0 = D_0, D'_{k+1} = D_{k+1} - G_k U_k) and the
-    gains G_k = L_k D'_k^-1. Returns -1, or the first block that is singular."""
+    gains G_k = L_k D'_k^-1. Returns -1, or the first block that is singular. (The products
+    run along rows, each sum in the order of its terms.)"""
     n = diag.shape[0]
-    pivot, scratch = diag[0].copy(), np.empty((6, 6))
+    pivot, rows = diag[0].copy(), np.empty(6, dtype=np.int64)
     for k in range(n):
-        if not _invert6(pivot, scratch, inverse[k]):
+        inv = inverse[k]
+        if not _invert6(pivot, rows, inv):
             return k
         if k == n - 1:
             break
+        g, low, up = gain[k], lower[k], upper[k]
         for i in range(6):
             for j in range(6):
-                acc = 0.0
-                for m in range(6):
-                    acc += lower[k, i, m] * inverse[k, m, j]
-                gain[k, i, j] = acc
+                g[i, j] = 0.0
+            for m in range(6):
+                a = low[i, m]
+                for j in range(6):
+                    g[i, j] += a * inv[m, j]
         for i in range(6):
             for j in range(6):
-                acc = 0.0
-                for m in range(6):
-                    acc += gain[k, i, m] * upper[k, m, j]
-                pivot[i, j] = diag[k + 1, i, j] - acc
+                pivot[i, j] = 0.0
+            for m in range(6):
+                a = g[i, m]
+                for j in range(6):
+                    pivot[i, j] += a * up[m, j]
+            for j in range(6):
+                pivot[i, j] = diag[k + 1, i, j] - pivot[i, j]
     return -1
 
 
