@@ -22,7 +22,7 @@ import numpy as np
 
 from dsm_sim.errors import PhysicsDivergenceError
 from dsm_sim.rao import default_rao_path, read_rao
-from dsm_sim.riser import RiserOutputs, RiserParams, RiserSystem
+from dsm_sim.riser import RiserOutputs, RiserParams, RiserSamples, RiserSystem
 from dsm_sim.riser.statics import Memo
 from dsm_sim.sediment import SedimentParams
 from dsm_sim.validation import ParameterError, finite, positive
@@ -102,6 +102,25 @@ class SystemSnapshot(RiserSnapshot):
     tracks: tuple[TrackOutputs, TrackOutputs]  # left, right
 
 
+@dataclass(frozen=True)
+class TowedSamples:
+    """The riser's samples (``RiserSamples``) with, a row each, the vessel's hang-off
+    position and attitude and the riser force on the vehicle in its heading frame: the
+    ``RiserSnapshot`` fields of the same names (``TowedRiser.sample``)."""
+
+    riser: RiserSamples
+    vessel_position: np.ndarray
+    vessel_rpy: np.ndarray
+    vehicle_force_body: np.ndarray
+
+
+def heading_frame(vector: np.ndarray, yaw: float) -> tuple[float, float, float]:
+    """A map-frame vector in the frame turned by ``yaw`` about z."""
+    c, s = math.cos(yaw), math.sin(yaw)
+    x, y, z = vector.tolist()
+    return c * x + s * y, -s * x + c * y, z
+
+
 def whole_steps(span: float, dt: float) -> int:
     """The riser steps of ``dt`` in a control period ``span``, refused unless whole."""
     steps = span / dt
@@ -173,19 +192,31 @@ class TowedRiser:
 
     def snapshot(self, vehicle_yaw: float) -> RiserSnapshot:
         riser = self.riser.outputs()
-        c, s = math.cos(vehicle_yaw), math.sin(vehicle_yaw)
-        f = riser.vehicle_force
         reference, rpy = self.vessel.pose()
         _, rpy_rate = self.vessel.twist()
         return RiserSnapshot(
             time=self.time, riser=riser,
-            vehicle_force_body=np.array([c * f[0] + s * f[1], -s * f[0] + c * f[1], f[2]]),
+            vehicle_force_body=np.array(heading_frame(riser.vehicle_force, vehicle_yaw)),
             vessel_position=self.vessel.position(), vessel_velocity=self.vessel.velocity(),
             vessel_heading=self.vessel.heading, vessel_rpy=rpy,
             vessel_angular_velocity=body_rates(rpy, rpy_rate), vessel_reference=reference,
             sea_elevation=0.0 if self.wave is None else float(
                 self.wave.elevation(reference[0], reference[1], self.time)),
         )
+
+    def samples(self, count: int) -> TowedSamples:
+        """Rows for ``count`` samples of ``sample``."""
+        return TowedSamples(self.riser.samples(count), np.empty((count, 3)),
+                            np.empty((count, 3)), np.empty((count, 3)))
+
+    def sample(self, samples: TowedSamples, row: int, vehicle_yaw: float) -> None:
+        """Row ``row`` of ``samples``: what a study records of ``snapshot``, the same
+        numbers, without building the rest (``RiserSystem.sample``)."""
+        self.riser.sample(samples.riser, row)
+        samples.vehicle_force_body[row] = heading_frame(samples.riser.vehicle_force[row],
+                                                        vehicle_yaw)
+        samples.vessel_position[row] = self.vessel.position()
+        samples.vessel_rpy[row] = self.vessel.pose()[1]
 
 
 class MiningSystem:
@@ -258,4 +289,5 @@ class MiningSystem:
 
 
 __all__ = ['CouplingParams', 'MiningSystem', 'PhysicsDivergenceError', 'RiserSnapshot',
-           'SystemSnapshot', 'TowedRiser', 'wave_motion', 'whole_steps']
+           'SystemSnapshot', 'TowedRiser', 'TowedSamples', 'heading_frame', 'wave_motion',
+           'whole_steps']

@@ -127,6 +127,34 @@ def test_outputs_have_the_documented_shapes(static_system):
     assert out.module_positions.shape == (2, 3)
 
 
+@pytest.mark.parametrize("compiled", [True, False])
+def test_a_sample_holds_the_outputs_numbers(compiled):
+    """``RiserSystem.sample`` writes, row by row, what ``outputs`` gives, to the bit, with
+    the compiled kernels and with the numpy reference."""
+    system = RiserSystem(RiserParams.from_dict({"modules": OFF_SEABED}))
+    system.model.compiled = compiled
+    system.stress_model.compiled = compiled
+    system.solve_static(VESSEL, TOW)
+    samples = system.samples(3)
+    for row in range(3):
+        end = TOW + np.array([0.05 * (row + 1), 0.0, 0.0])
+        system.step(0.1, vessel_position=VESSEL, vessel_velocity=np.zeros(3),
+                    tow_position=end, tow_velocity=np.array([0.5, 0.0, 0.0]), t=0.1 * row)
+        system.sample(samples, row)
+        out = system.outputs()
+        assert np.array_equal(samples.joint_positions, out.joint_positions)
+        for name, expected in (("tension", out.tension), ("top_tension", out.top_tension),
+                               ("rigid_angle", out.rigid_angle),
+                               ("buffer_position", out.buffer_position),
+                               ("module_positions", out.module_positions),
+                               ("vehicle_force", out.vehicle_force),
+                               ("bending_moment", out.stresses.bending_moment),
+                               ("utilisation", out.stresses.utilisation),
+                               ("hose_bend_radius", out.stresses.hose_bend_radius)):
+            assert np.array_equal(getattr(samples, name)[row], expected), name
+    assert not np.array_equal(samples.tension[0], samples.tension[2])
+
+
 def test_coordinated_motion_stays_smooth(static_system):
     s = static_system
     system = RiserSystem(s.params)

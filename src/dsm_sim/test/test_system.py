@@ -43,6 +43,19 @@ def test_body_frame_force_is_the_world_force_rotated(system: MiningSystem) -> No
     assert s.vehicle_force_body == pytest.approx(expected)
 
 
+def test_a_towed_riser_sample_is_its_snapshot_s_numbers(system: MiningSystem) -> None:
+    """``TowedRiser.sample`` records what ``snapshot`` gives: the riser's sample, the vessel's
+    hang-off and attitude and the force in the vehicle's heading frame, to the bit."""
+    towed = system.towed
+    samples = towed.samples(2)
+    towed.sample(samples, 1, 0.5)
+    s = towed.snapshot(0.5)
+    assert np.array_equal(samples.vehicle_force_body[1], s.vehicle_force_body)
+    assert np.array_equal(samples.vessel_position[1], s.vessel_position)
+    assert np.array_equal(samples.vessel_rpy[1], s.vessel_rpy)
+    assert np.array_equal(samples.riser.tension[1], s.riser.tension)
+
+
 def test_advance_hands_the_riser_force_to_the_vehicle(system: MiningSystem) -> None:
     system.set_commands(0.3, 0.3, *system.vessel.position()[:2])
     system.advance(1.0)

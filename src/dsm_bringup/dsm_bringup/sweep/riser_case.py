@@ -5,16 +5,16 @@ bag.
 
 It steps what the simulator steps (``dsm_sim.system.TowedRiser``, the riser half of the
 coupled system) with the parameters the mission's nodes would read from the same parameter
-files (:mod:`.riser_params`), samples what the simulator publishes every control period (the
-riser state, the vessel's odometry, the riser force on the vehicle, the riser line every
-``markers_period``) and computes `dsm analyze`'s buffer, riser and vessel metrics from those
-samples (:mod:`dsm_bringup.analysis.metrics`). Within one control period the tow point moves
+files (:mod:`.riser_params`), records every control period the numbers the simulator
+publishes (of the riser state, the vessel's odometry and the riser force on the vehicle, into
+rows by ``TowedRiser.sample``; the riser line's sag bend every ``markers_period``) and
+computes `dsm analyze`'s buffer, riser and vessel metrics from those samples
+(:mod:`dsm_bringup.analysis.metrics`). Within one control period the tow point moves
 evenly to its next position (``TowedRiser.advance``, the hardware-in-the-loop step).
 """
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -26,7 +26,7 @@ from dsm_bringup.sweep.results import flatten_metrics
 from dsm_bringup.sweep.riser_motion import Layout, RecordedMotion, motion_for
 from dsm_bringup.sweep.riser_params import RiserCaseError, RiserCaseParams
 from dsm_sim.riser.stress import CompressionChange, CompressionWatch
-from dsm_sim.system import RiserSnapshot, TowedRiser, whole_steps
+from dsm_sim.system import TowedRiser, whole_steps
 
 # the riser's static solution (dsm_sim.riser.statics): continuation, a quarter of the cost
 # of the mission's relaxation, to a tighter residual (3e-5 N against its 0.1 N)
@@ -34,75 +34,65 @@ STATIC_METHOD = 'continuation'
 
 
 class RiserRecord:
-    """The samples `dsm analyze` would read from the simulator's messages."""
+    """The samples `dsm analyze` would read from the simulator's messages: up to ``count``
+    rows of ``TowedRiser.sample``, the riser's compression events and, every
+    ``markers_period``, the sag bend of its line."""
 
-    def __init__(self, markers_period: float) -> None:
+    def __init__(self, towed: TowedRiser, count: int, markers_period: float) -> None:
+        self.samples = towed.samples(count)
+        self.t = np.empty(count)
+        self.count = 0
         self.markers_period = markers_period
         self.next_markers = 0.0
-        self.rows: dict[str, list[Any]] = {name: [] for name in (
-            't', 'rigid_angle', 'top_tension', 'buffer', 'modules', 'tension', 'moment',
-            'utilisation', 'bend_radius', 'vessel_xyz', 'vessel_rpy', 'force', 't_hose',
-            'lowest', 'resting')}
-        self.arc = np.zeros(0)
-        self.minimum_bend_radius = math.nan
+        self.hose: dict[str, list[float]] = {'t': [], 'lowest': [], 'resting': []}
+        self.arc = towed.riser.arc_length
+        self.minimum_bend_radius = towed.riser.stress_model.minimum_bend_radius
         self.events: list[dict[str, Any]] = []
         self.compression = CompressionWatch()
 
-    def add(self, t: float, s: RiserSnapshot) -> tuple[bool, CompressionChange | None]:
+    def add(self, t: float, towed: TowedRiser, vehicle_yaw: float
+            ) -> tuple[bool, CompressionChange | None]:
         """Record the sample at ``t``; (whether it is a markers sample, a compression change)."""
-        r, rows = s.riser, self.rows
-        stresses = r.stresses
-        if not self.arc.size:
-            self.arc = r.arc_length.copy()
-            self.minimum_bend_radius = float(stresses.hose_minimum_bend_radius)
-        rows['t'].append(t)
-        rows['rigid_angle'].append(r.rigid_angle)
-        rows['top_tension'].append(r.top_tension)
-        rows['buffer'].append(r.buffer_position)
-        rows['modules'].append(r.module_positions)
-        rows['tension'].append(r.tension)
-        rows['moment'].append(stresses.bending_moment)
-        rows['utilisation'].append(stresses.von_mises / stresses.von_mises_allowable)
-        rows['bend_radius'].append(stresses.hose_bend_radius)
-        rows['vessel_xyz'].append(s.vessel_position)
-        rows['vessel_rpy'].append(s.vessel_rpy)
-        rows['force'].append(s.vehicle_force_body)
-        change = self.compression.update(r.arc_length, r.tension)
+        k = self.count
+        towed.sample(self.samples, k, vehicle_yaw)
+        self.t[k] = t
+        self.count = k + 1
+        r = self.samples.riser
+        change = self.compression.update(self.arc, r.tension[k])
         if change is not None:
             self.events.append({'t': t, 'source': 'riser', 'code': change.code,
                                 'text': change.text})
         markers = t >= self.next_markers - 1e-9
         if markers:
-            lowest, resting = sag_bend(r.joint_positions, r.buffer_position, r.module_positions)
-            rows['t_hose'].append(t)
-            rows['lowest'].append(lowest)
-            rows['resting'].append(resting)
+            lowest, resting = sag_bend(r.joint_positions, r.buffer_position[k],
+                                       r.module_positions[k])
+            self.hose['t'].append(t)
+            self.hose['lowest'].append(lowest)
+            self.hose['resting'].append(resting)
             self.next_markers = t + self.markers_period
         return markers, change
 
     def series(self) -> MissionSeries:
-        rows = self.rows
-
-        def stack(name: str, width: int = 0) -> np.ndarray:
-            return np.array(rows[name], dtype=float) if rows[name] else np.zeros((0, width))
-
-        t = np.array(rows['t'], dtype=float)
-        vessel = stack('vessel_xyz', 3)
+        k, s, hose = self.count, self.samples, self.hose
+        r = s.riser
+        t = self.t[:k]
+        vessel = s.vessel_position[:k]
         empty = np.zeros(0)
         return MissionSeries(
             t_tracking=empty, e=empty, segment_type=empty.astype(int), t_odom=empty,
             vehicle_xy=np.zeros((0, 2)), path_xy=np.zeros((0, 2)), t_slip=empty,
             slip=np.zeros((0, 2)), track_speed=np.zeros((0, 2)),
-            t_riser=t, rigid_angle=stack('rigid_angle'), top_tension=stack('top_tension'),
-            buffer_xyz=stack('buffer', 3), modules_xyz=stack('modules'),
+            t_riser=t, rigid_angle=r.rigid_angle[:k], top_tension=r.top_tension[:k],
+            buffer_xyz=r.buffer_position[:k], modules_xyz=r.module_positions[:k],
             t_vessel=t, vessel_xy=vessel[:, :2], vessel_z=vessel[:, 2],
-            vessel_rpy=stack('vessel_rpy', 3), t_wrench=t, force_body=stack('force', 3),
-            riser_arc=self.arc, effective_tension=stack('tension'),
-            bending_moment=stack('moment'), utilisation=stack('utilisation'),
-            hose_bend_radius=stack('bend_radius'),
+            vessel_rpy=s.vessel_rpy[:k], t_wrench=t, force_body=s.vehicle_force_body[:k],
+            riser_arc=self.arc, effective_tension=r.tension[:k],
+            bending_moment=r.bending_moment[:k], utilisation=r.utilisation[:k],
+            hose_bend_radius=r.hose_bend_radius[:k],
             hose_minimum_bend_radius=self.minimum_bend_radius,
-            t_hose=np.array(rows['t_hose'], dtype=float), hose_lowest_z=stack('lowest'),
-            hose_resting_m=stack('resting'), events=self.events)
+            t_hose=np.array(hose['t'], dtype=float),
+            hose_lowest_z=np.array(hose['lowest'], dtype=float),
+            hose_resting_m=np.array(hose['resting'], dtype=float), events=self.events)
 
 
 def section_metrics(series: MissionSeries) -> dict[str, dict[str, float]]:
@@ -144,7 +134,7 @@ def run_riser_case(params: RiserCaseParams, motion: str | Path, duration: float,
                            static_method=static_method)
     except ValueError as exc:
         raise RiserCaseError(str(exc)) from None
-    record = RiserRecord(params.markers_period)
+    record = RiserRecord(towed, periods + 1, params.markers_period)
     run = RiserCaseRun(record, periods)
     writer = None
     if bag is not None:
@@ -152,16 +142,17 @@ def run_riser_case(params: RiserCaseParams, motion: str | Path, duration: float,
 
         b = params.riser.buffer
         writer = RiserBag(bag, (b.width, b.breadth, b.height))
+    samples = record.samples
     try:
-        snapshot = towed.snapshot(yaw)
         for k in range(periods + 1):
             t = k * params.control_period
-            markers, change = record.add(t, snapshot)
+            markers, change = record.add(t, towed, yaw)
             if writer is not None:
-                writer.add(t, snapshot, markers, change)
+                writer.add(t, towed.snapshot(yaw), markers, change)
             if k == periods:
                 break
-            setpoint = tow_motion.setpoint(k, snapshot)
+            setpoint = tow_motion.setpoint(k, samples.riser.buffer_position[k],
+                                           samples.vessel_position[k])
             if setpoint is not None:
                 towed.set_vessel_setpoint(*setpoint)
             tow, yaw = tow_motion.tow(k + 1)
@@ -170,7 +161,6 @@ def run_riser_case(params: RiserCaseParams, motion: str | Path, duration: float,
             except PhysicsDivergenceError as exc:
                 run.divergence = str(exc)
                 break
-            snapshot = towed.snapshot(yaw)
     finally:
         if writer is not None:
             writer.close()

@@ -16,7 +16,6 @@ from dsm_control.path import KeyholePath
 from dsm_control.vessel_planner import VesselFollowPlanner
 from dsm_runtime.geometry import rotation_matrix, yaw_from_quaternion
 from dsm_runtime.node_support import stamp_ns
-from dsm_sim.system import RiserSnapshot
 from dsm_sim.vehicle import TrackedVehicle
 
 MOTIONS = ('held', 'path')  # or the path of a bag, whose vehicle motion is replayed
@@ -29,8 +28,10 @@ class TowMotion(Protocol):
         """Tow point (map frame, sea surface z = 0) and vehicle yaw at period ``k``."""
         ...
 
-    def setpoint(self, k: int, snapshot: RiserSnapshot) -> tuple[float, float] | None:
-        """The vessel set point (x, y) for period ``k`` -> ``k + 1``, None to keep it."""
+    def setpoint(self, k: int, buffer: np.ndarray, vessel: np.ndarray
+                 ) -> tuple[float, float] | None:
+        """The vessel set point (x, y) for period ``k`` -> ``k + 1`` from the buffer's and
+        the vessel's hang-off positions (map, m) at its start; None to keep it."""
         ...
 
 
@@ -78,7 +79,8 @@ class HeldMotion:
     def tow(self, k: int) -> tuple[np.ndarray, float]:
         return self.position, self.yaw
 
-    def setpoint(self, k: int, snapshot: RiserSnapshot) -> tuple[float, float] | None:
+    def setpoint(self, k: int, buffer: np.ndarray, vessel: np.ndarray
+                 ) -> tuple[float, float] | None:
         return self.vessel if k == 0 else None
 
 
@@ -106,12 +108,12 @@ class PathMotion:
         x, y, yaw = self.vehicle(k)
         return self.layout.tow_at(x, y, yaw), yaw
 
-    def setpoint(self, k: int, snapshot: RiserSnapshot) -> tuple[float, float] | None:
-        buffer = snapshot.riser.buffer_position
+    def setpoint(self, k: int, buffer: np.ndarray, vessel: np.ndarray
+                 ) -> tuple[float, float] | None:
         return self.planner.update(
             k * self.period, self.vehicle(k),
             (float(buffer[0]), float(buffer[1])) if self.use_buffer else None,
-            (float(snapshot.vessel_position[0]), float(snapshot.vessel_position[1])))
+            (float(vessel[0]), float(vessel[1])))
 
 
 @dataclass(frozen=True)
@@ -130,7 +132,8 @@ class RecordedMotion:
     def tow(self, k: int) -> tuple[np.ndarray, float]:
         return self.tow_positions[k], float(self.yaw[k])
 
-    def setpoint(self, k: int, snapshot: RiserSnapshot) -> tuple[float, float] | None:
+    def setpoint(self, k: int, buffer: np.ndarray, vessel: np.ndarray
+                 ) -> tuple[float, float] | None:
         x, y = self.setpoints[k]
         return float(x), float(y)
 

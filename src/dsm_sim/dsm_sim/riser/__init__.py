@@ -12,7 +12,7 @@ from dsm_sim.riser.params import (
     TowJointParams,
 )
 from dsm_sim.riser.section import PipeSection
-from dsm_sim.riser.system import RiserOutputs, RiserSystem
+from dsm_sim.riser.system import RiserOutputs, RiserSamples, RiserSystem
 
 __all__ = [
     "BufferParams",
@@ -23,6 +23,7 @@ __all__ = [
     "PumpParams",
     "RiserOutputs",
     "RiserParams",
+    "RiserSamples",
     "RiserSectionParams",
     "RiserSystem",
     "SlurryParams",

@@ -131,6 +131,14 @@ class StressModel:
             self.slurry_weight, self.sea_weight, 0.5 * section.inner_diameter,
             0.5 * section.outer_diameter, section.area, section.second_moment, self.allowable])
 
+    @property
+    def kernel_tables(self) -> tuple:
+        """The sections, pressures and constants ``stress_kernel`` takes after the joints'
+        heights, tensions, moments and axes, and before its outputs."""
+        return (self.centre_distance, self.area_inner, self.area_outer,
+                self.friction_pressure, self.suction, self._constants, self.pipe_joints,
+                self.hose_start)
+
     def pressures(self, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Internal and external pressure (Pa, gauge) at the joints of heights ``z`` (n + 1)."""
         p_e = external_pressure(z, self.water_density, self.gravity)
@@ -167,10 +175,8 @@ class StressModel:
         pipe = np.empty((2, self.pipe_joints))
         bend_radius = np.empty(n1 - self.hose_start)
         stress_kernel(np.ascontiguousarray(z), effective, connector_moment,
-                      np.ascontiguousarray(axes), self.centre_distance, self.area_inner,
-                      self.area_outer, self.friction_pressure, self.suction, self._constants,
-                      self.pipe_joints, self.hose_start, out[0], out[1], out[2], pipe[0],
-                      pipe[1], bend_radius)
+                      np.ascontiguousarray(axes), *self.kernel_tables, out[0], out[1], out[2],
+                      pipe[0], pipe[1], bend_radius)
         return RiserStresses(out[0], out[1], out[2], pipe[0], pipe[1], bend_radius,
                              self.allowable, self.minimum_bend_radius)
 

@@ -28,7 +28,7 @@ from dsm_sim.riser.params import RiserParams
 from dsm_sim.riser.rotation import frame_from_axis, quaternion_xyzw, transported_frames
 from dsm_sim.riser.statics import Memo, solve_static
 from dsm_sim.riser.step_kernel import (
-    output_geometry_kernel,
+    outputs_kernel,
     state_sum_kernel,
     worst_gap_kernel,
 )
@@ -82,6 +82,30 @@ class RiserOutputs:
     def effective_tension(self) -> np.ndarray:
         """The axial force ``tension``: T_e = T_w - p_i A_i + p_e A_e (stress.py)."""
         return self.tension
+
+
+@dataclass
+class RiserSamples:
+    """The riser's outputs at successive samples, a row each, as ``RiserSystem.sample``
+    writes them (``RiserOutputs``' fields of the same names: tension (effective, at the
+    joints), bending_moment, utilisation (the steel pipe's von Mises / allowable),
+    hose_bend_radius, top_tension, rigid_angle, buffer_position, module_positions;
+    vehicle_force its ``vehicle_force``); joint_positions (n + 1, 3) those of the last
+    sample."""
+
+    tension: np.ndarray
+    bending_moment: np.ndarray
+    utilisation: np.ndarray
+    hose_bend_radius: np.ndarray
+    top_tension: np.ndarray
+    rigid_angle: np.ndarray
+    buffer_position: np.ndarray
+    module_positions: np.ndarray
+    vehicle_force: np.ndarray
+    joint_positions: np.ndarray
+    _axes: np.ndarray
+    _joint_scratch: np.ndarray  # the wall tension and curvature of the last sample, spare
+    _pipe_scratch: np.ndarray  # the von Mises stress of the last sample
 
 
 def _vector(name: str, value: object) -> np.ndarray:
@@ -310,26 +334,17 @@ class RiserSystem:
         return StressModel(self.params, self.lengths)
 
     def outputs(self) -> RiserOutputs:
-        """The outputs of the last step (its cached loads); compiled, the geometry by
-        ``step_kernel.output_geometry_kernel``."""
-        if self.state is None:
-            raise RuntimeError("RiserSystem.outputs called before solve_static")
-        s = self.state
-        forces = self.integrator.forces(s, self.time, self._top, self._bottom)
-        n = len(self.lengths)
-        joints = np.empty((n + 1, 3))
-        tension = np.empty(len(forces.tension) + 2)
-        if self.model.compiled:
-            axis = np.empty((n, 3))
-            top_tension, highest, chord = output_geometry_kernel(
-                np.ascontiguousarray(s.position), np.ascontiguousarray(s.rotation),
-                self._half_lengths, forces.tension, forces.top_force, forces.bottom_force,
-                self.rigid_slice.stop, self.buffer_index, joints, axis, tension)
-            first = axis[0, 2]
-        else:
-            top_tension, highest, chord, first = self._output_geometry(s, forces, joints,
-                                                                       tension)
-            axis = s.rotation[:, :, 0]
+        """The outputs of the last step (its cached loads); compiled, the geometry and the
+        stresses by ``step_kernel.outputs_kernel``."""
+        s, forces = self._last_step("outputs")
+        n, stress = len(self.lengths), self.stress_model
+        joints, axes, tension = np.empty((n + 1, 3)), np.empty((n, 3)), np.empty(n + 1)
+        wall, moment, curvature = np.empty((3, n + 1))
+        von_mises, utilisation = np.empty((2, stress.pipe_joints))
+        bend_radius = np.empty(n + 1 - stress.hose_start)
+        top_tension, highest, chord = self._evaluate(
+            s, forces, joints, axes, tension, wall, moment, curvature, von_mises, utilisation,
+            bend_radius)
         return RiserOutputs(
             time=self.time,
             positions=s.position.copy(),
@@ -346,15 +361,76 @@ class RiserSystem:
             rigid_angle=_tilt_of(chord),
             # the largest tilt is that of the least downward axis
             rigid_max_tilt=_tilt_of(-highest),
-            top_angle=_tilt_of(-first),
-            stresses=self.stress_model.evaluate(joints[:, 2], tension,
-                                                forces.connector_local_moment, axis),
+            top_angle=_tilt_of(-axes[0, 2]),
+            stresses=RiserStresses(wall, moment, curvature, von_mises, utilisation,
+                                   bend_radius, stress.allowable, stress.minimum_bend_radius),
         )
 
+    def samples(self, count: int) -> RiserSamples:
+        """Rows for ``count`` samples of ``sample``."""
+        n, stress = len(self.lengths), self.stress_model
+        return RiserSamples(
+            tension=np.empty((count, n + 1)), bending_moment=np.empty((count, n + 1)),
+            utilisation=np.empty((count, stress.pipe_joints)),
+            hose_bend_radius=np.empty((count, n + 1 - stress.hose_start)),
+            top_tension=np.empty(count), rigid_angle=np.empty(count),
+            buffer_position=np.empty((count, 3)),
+            module_positions=np.empty((count, len(self._module_index), 3)),
+            vehicle_force=np.empty((count, 3)), joint_positions=np.empty((n + 1, 3)),
+            _axes=np.empty((n, 3)), _joint_scratch=np.empty((2, n + 1)),
+            _pipe_scratch=np.empty(stress.pipe_joints))
+
+    def sample(self, samples: RiserSamples, row: int) -> None:
+        """Row ``row`` of ``samples``: of the outputs of the last step, what a study records,
+        the same numbers as ``outputs`` gives, without copying the state;
+        ``samples.joint_positions`` this sample's joints."""
+        s, forces = self._last_step("sample")
+        wall, curvature = samples._joint_scratch
+        top_tension, _, chord = self._evaluate(
+            s, forces, samples.joint_positions, samples._axes, samples.tension[row], wall,
+            samples.bending_moment[row], curvature, samples._pipe_scratch,
+            samples.utilisation[row], samples.hose_bend_radius[row])
+        samples.top_tension[row] = top_tension
+        samples.rigid_angle[row] = _tilt_of(chord)
+        samples.buffer_position[row] = s.position[self.buffer_index]
+        samples.module_positions[row] = s.position[self._module_index]
+        samples.vehicle_force[row] = forces.bottom_force
+
+    def _last_step(self, caller: str) -> tuple[ChainState, ChainForces]:
+        """The state and the loads cached at the end of the last step."""
+        if self.state is None:
+            raise RuntimeError(f"RiserSystem.{caller} called before solve_static")
+        return self.state, self.integrator.forces(self.state, self.time, self._top,
+                                                  self._bottom)
+
+    def _evaluate(self, s: ChainState, forces: ChainForces, joints: np.ndarray,
+                  axes: np.ndarray, tension: np.ndarray, wall: np.ndarray, moment: np.ndarray,
+                  curvature: np.ndarray, von_mises: np.ndarray, utilisation: np.ndarray,
+                  bend_radius: np.ndarray) -> tuple[float, float, float]:
+        """The joints, body axes, tensions and stresses of ``outputs`` into the arrays given;
+        returns the top tension, the largest vertical component of a rigid element's axis
+        and the cosine of the rigid riser's chord with the downward vertical."""
+        if self.model.compiled:
+            return outputs_kernel(  # one memory layout for the kernel
+                np.ascontiguousarray(s.position), np.ascontiguousarray(s.rotation),
+                self._half_lengths, forces.tension, forces.top_force,
+                forces.bottom_force, self.rigid_slice.stop, self.buffer_index,
+                forces.connector_local_moment, self.stress_model.kernel_tables, joints, axes,
+                tension, wall, moment, curvature, von_mises, utilisation, bend_radius)
+        top_tension, highest, chord = self._output_geometry(s, forces, joints, tension)
+        axes[:] = s.rotation[:, :, 0]
+        stresses = self.stress_model.evaluate(joints[:, 2], tension,
+                                              forces.connector_local_moment, axes)
+        for out, values in ((wall, stresses.wall_tension), (moment, stresses.bending_moment),
+                            (curvature, stresses.curvature), (von_mises, stresses.von_mises),
+                            (utilisation, stresses.utilisation),
+                            (bend_radius, stresses.hose_bend_radius)):
+            out[:] = values
+        return top_tension, highest, chord
+
     def _output_geometry(self, s: ChainState, forces: ChainForces, joints: np.ndarray,
-                         tension: np.ndarray) -> tuple[float, float, float, float]:
-        """``output_geometry_kernel`` in numpy (its reference), and the top axis' vertical
-        component."""
+                         tension: np.ndarray) -> tuple[float, float, float]:
+        """``step_kernel.output_geometry_kernel`` in numpy (its reference)."""
         axis = s.rotation[:, :, 0]
         offset = self._half_lengths * axis
         np.subtract(s.position, offset, out=joints[:-1])
@@ -367,7 +443,7 @@ class RiserSystem:
         cx, cy, cz = (s.position[self.buffer_index] - joints[0]).tolist()
         return (math.sqrt(top[0] * top[0] + top[1] * top[1] + top[2] * top[2]),
                 float(axis[self.rigid_slice, 2].max()),
-                -cz / math.sqrt(cx * cx + cy * cy + cz * cz), first[2])
+                -cz / math.sqrt(cx * cx + cy * cy + cz * cz))
 
 
 def _wave_curve(start: np.ndarray, end: np.ndarray, arc: np.ndarray) -> np.ndarray:
