@@ -159,13 +159,15 @@ class Vessel:
         """Hang-off point, m: the DP point plus, in waves, R(psi)(xi_t + xi_r x p_h)."""
         if self.motion is None:
             return self.dp_position()
-        return self.dp_position() + self._hangoff_wave[0]
+        wx, wy, wz = self._hangoff_wave[0]
+        return np.array([self._x + wx, self._y + wy, self.params.hangoff_point[2] + wz])
 
     def velocity(self) -> np.ndarray:
         """Hang-off velocity, m/s (the time derivative of ``position``)."""
         if self.motion is None:
             return self.dp_velocity()
-        return self.dp_velocity() + self._hangoff_wave[1]
+        wx, wy, wz = self._hangoff_wave[1]
+        return np.array([self._vx + wx, self._vy + wy, 0.0 + wz])
 
     def acceleration(self) -> np.ndarray:
         """The DP point's acceleration over the last step (ax, ay, 0), m/s^2."""
@@ -174,27 +176,32 @@ class Vessel:
     def pose(self) -> tuple[np.ndarray, np.ndarray]:
         """The reference point's position (map, m) and (roll, pitch, yaw) (rad, fixed-axis;
         yaw the heading plus the wave yaw)."""
-        position = np.array(self._reference)
         rpy = np.array([self._xi[3], self._xi[4], self.heading + self._xi[5]])
         if self.motion is None:
-            return position, rpy
-        return position + self._reference_wave[0], rpy
+            return np.array(self._reference), rpy
+        return _plus(self._reference, self._reference_wave[0]), rpy
 
     def twist(self) -> tuple[np.ndarray, np.ndarray]:
         """The reference point's velocity (map, m/s) and the rates of roll, pitch, yaw
         (rad/s): the time derivatives of ``pose``."""
-        velocity = np.array(self._reference_rate)
         rpy_rate = np.array([self._xi_rate[3], self._xi_rate[4],
                              self.yaw_rate + self._xi_rate[5]])
         if self.motion is None:
-            return velocity, rpy_rate
-        return velocity + self._reference_wave[1], rpy_rate
+            return np.array(self._reference_rate), rpy_rate
+        return _plus(self._reference_rate, self._reference_wave[1]), rpy_rate
 
 
-def _to_map(c: float, s: float, r: float, u: tuple[float, float, float],
-            du: tuple[float, float, float]) -> tuple[np.ndarray, np.ndarray]:
+Vector = tuple[float, float, float]
+
+
+def _to_map(c: float, s: float, r: float, u: Vector, du: Vector) -> tuple[Vector, Vector]:
     """A vessel-frame displacement u and its rate du in the map: R(psi) u and
     R(psi) du + r e_z x R(psi) u (c, s = cos, sin psi; r the yaw rate)."""
     mx, my = c * u[0] - s * u[1], s * u[0] + c * u[1]
-    return (np.array([mx, my, u[2]]),
-            np.array([c * du[0] - s * du[1] - r * my, s * du[0] + c * du[1] + r * mx, du[2]]))
+    return (mx, my, u[2]), (c * du[0] - s * du[1] - r * my, s * du[0] + c * du[1] + r * mx,
+                            du[2])
+
+
+def _plus(a: Vector, b: Vector) -> np.ndarray:
+    """a + b as an array (scalar arithmetic: one array built)."""
+    return np.array([a[0] + b[0], a[1] + b[1], a[2] + b[2]])

@@ -110,9 +110,11 @@ class RiserSamples:
 
 def _vector(name: str, value: object) -> np.ndarray:
     arr = np.asarray(value, dtype=float)
-    if arr.shape != (3,) or not all(math.isfinite(v) for v in arr.tolist()):
-        raise ParameterError(f"'{name}' must be a finite 3-vector, got {value!r}")
-    return arr
+    if arr.shape == (3,):
+        x, y, z = arr.tolist()
+        if math.isfinite(x) and math.isfinite(y) and math.isfinite(z):
+            return arr
+    raise ParameterError(f"'{name}' must be a finite 3-vector, got {value!r}")
 
 
 def _tilt_of(downward: float) -> float:
