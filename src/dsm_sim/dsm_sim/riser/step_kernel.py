@@ -184,24 +184,25 @@ def block_factor_kernel(diag: np.ndarray, upper: np.ndarray, lower: np.ndarray,
             return k
         if k == n - 1:
             break
-        g, low, up = gain[k], lower[k], upper[k]
+        _multiply6(lower[k], inv, gain[k])
+        _multiply6(gain[k], upper[k], pivot)
         for i in range(6):
-            for j in range(6):
-                g[i, j] = 0.0
-            for m in range(6):
-                a = low[i, m]
-                for j in range(6):
-                    g[i, j] += a * inv[m, j]
-        for i in range(6):
-            for j in range(6):
-                pivot[i, j] = 0.0
-            for m in range(6):
-                a = g[i, m]
-                for j in range(6):
-                    pivot[i, j] += a * up[m, j]
             for j in range(6):
                 pivot[i, j] = diag[k + 1, i, j] - pivot[i, j]
     return -1
+
+
+@njit(cache=True, error_model="numpy", forceinline=True, no_cpython_wrapper=True)
+def _multiply6(a: np.ndarray, b: np.ndarray, out: np.ndarray) -> None:
+    """out = a b for 6 x 6 matrices, along the rows of b (each sum in the order of its
+    terms, as ``a @ b`` written out)."""
+    for i in range(6):
+        for j in range(6):
+            out[i, j] = 0.0
+        for m in range(6):
+            f = a[i, m]
+            for j in range(6):
+                out[i, j] += f * b[m, j]
 
 
 @njit(cache=True, error_model="numpy")
