@@ -114,11 +114,13 @@ def iteration_matrix_kernel(
     rotational springs and dampers as world-frame matrices (zero for a ball joint); the
     other tables as ``chain_forces_kernel`` takes them."""
     n = position.shape[0]
-    stiffness_diag[:] = connector_diag[0]
-    matrix_diag[:] = connector_diag[1]
     u = np.empty(3)  # the water's velocity relative to a body, then its normal part
     for k in range(n):
         stiff, damp, rot = stiffness_diag[k], matrix_diag[k], rotation[k]
+        for i in range(6):  # the connectors' sums, body by body (while in cache)
+            for j in range(6):
+                stiff[i, j] = connector_diag[0, k, i, j]
+                damp[i, j] = connector_diag[1, k, i, j]
         # Morison drag c_n |u_n| u_n + c_t |u_t| u_t, u = v_water - v, t = R e_x: d/dv
         u[0], u[1], u[2] = current_velocity(position[k, 2], current, current_direction)
         ut = 0.0
