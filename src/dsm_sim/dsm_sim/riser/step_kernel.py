@@ -15,7 +15,6 @@ from numba import njit
 
 from dsm_sim.riser.chain_kernel import NO_JOINT
 from dsm_sim.riser.connector_kernel import Vec, cross3, load_mat, load_vec, mtv, sub
-from dsm_sim.riser.stress_kernel import stress_kernel
 
 _SMALL = 1e-8
 
@@ -374,24 +373,3 @@ def output_geometry_kernel(position: np.ndarray, rotation: np.ndarray,
     return (math.sqrt(t0 * t0 + t1 * t1 + t2 * t2), highest,
             -cz / math.sqrt(cx * cx + cy * cy + cz * cz))
 
-
-@njit(cache=True, error_model="numpy")
-def outputs_kernel(position: np.ndarray, rotation: np.ndarray, half_lengths: np.ndarray,
-                   tension: np.ndarray, top_force: np.ndarray, bottom_force: np.ndarray,
-                   rigid_count: int, buffer: int, connector_moment: np.ndarray,
-                   stress_tables: tuple, joints: np.ndarray, axes: np.ndarray,
-                   joint_tension: np.ndarray, wall: np.ndarray, moment: np.ndarray,
-                   curvature: np.ndarray, von_mises: np.ndarray, utilisation: np.ndarray,
-                   bend_radius: np.ndarray) -> tuple[float, float, float]:
-    """The outputs of ``RiserSystem.outputs`` in one call: ``output_geometry_kernel``, then
-    ``stress_kernel`` at its joints with the connectors' local moments and the tables of
-    ``StressModel.kernel_tables``. Returns what ``output_geometry_kernel`` returns."""
-    result = output_geometry_kernel(position, rotation, half_lengths, tension, top_force,
-                                    bottom_force, rigid_count, buffer, joints, axes,
-                                    joint_tension)
-    (centre_distance, area_inner, area_outer, friction_pressure, suction, constants,
-     pipe_joints, hose_start) = stress_tables
-    stress_kernel(joints[:, 2], joint_tension, connector_moment, axes, centre_distance,
-                  area_inner, area_outer, friction_pressure, suction, constants, pipe_joints,
-                  hose_start, wall, moment, curvature, von_mises, utilisation, bend_radius)
-    return result

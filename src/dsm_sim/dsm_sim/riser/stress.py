@@ -131,14 +131,6 @@ class StressModel:
             self.slurry_weight, self.sea_weight, 0.5 * section.inner_diameter,
             0.5 * section.outer_diameter, section.area, section.second_moment, self.allowable])
 
-    @property
-    def kernel_tables(self) -> tuple:
-        """The sections, pressures and constants ``stress_kernel`` takes after the joints'
-        heights, tensions, moments and axes, and before its outputs."""
-        return (self.centre_distance, self.area_inner, self.area_outer,
-                self.friction_pressure, self.suction, self._constants, self.pipe_joints,
-                self.hose_start)
-
     def pressures(self, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Internal and external pressure (Pa, gauge) at the joints of heights ``z`` (n + 1)."""
         p_e = external_pressure(z, self.water_density, self.gravity)
@@ -148,13 +140,15 @@ class StressModel:
         return np.maximum(p_i, 0.0), p_e
 
     def evaluate(self, z: np.ndarray, effective: np.ndarray, connector_moment: np.ndarray,
-                 axes: np.ndarray) -> RiserStresses:
+                 axes: np.ndarray, out: RiserStresses | None = None) -> RiserStresses:
         """Stresses from the joints' heights z and effective tension (n + 1), the connectors'
         local moments (n - 1, 3: twist, bending y, z; spring and damper, as the chain's loads
         give them) and the bodies' axes (n, 3). The bending moment is the connector's: EI/l
-        times the relative rotation, EI kappa between equal elements."""
+        times the relative rotation, EI kappa between equal elements. ``out``: the arrays to
+        write them into (as ``empty`` gives them), returned; None: new ones."""
         if self.compiled:
-            return self._compiled_evaluate(z, effective, connector_moment, axes)
+            return self._compiled_evaluate(z, effective, connector_moment, axes,
+                                           self.empty() if out is None else out)
         p_i, p_e = self.pressures(z)
         wall = wall_tension(effective, p_i, p_e, self.area_inner, self.area_outer)
         moment = np.zeros_like(effective)
@@ -165,20 +159,36 @@ class StressModel:
         von_mises = von_mises_stress(wall[:k], moment[:k], p_i[:k], p_e[:k], self.section)
         with np.errstate(divide="ignore"):
             bend_radius = 1.0 / curvature[self.hose_start:]
-        return RiserStresses(wall, moment, curvature, von_mises, von_mises / self.allowable,
-                             bend_radius, self.allowable, self.minimum_bend_radius)
+        stresses = RiserStresses(wall, moment, curvature, von_mises, von_mises / self.allowable,
+                                 bend_radius, self.allowable, self.minimum_bend_radius)
+        if out is None:
+            return stresses
+        for name in _ARRAYS:
+            getattr(out, name)[:] = getattr(stresses, name)
+        return out
+
+    def empty(self) -> RiserStresses:
+        """Arrays for ``evaluate`` to write, with the limits."""
+        n1 = self.centre_distance.shape[0] + 2
+        joints, pipe = np.empty((3, n1)), np.empty((2, self.pipe_joints))
+        return RiserStresses(joints[0], joints[1], joints[2], pipe[0], pipe[1],
+                             np.empty(n1 - self.hose_start), self.allowable,
+                             self.minimum_bend_radius)
 
     def _compiled_evaluate(self, z: np.ndarray, effective: np.ndarray,
-                           connector_moment: np.ndarray, axes: np.ndarray) -> RiserStresses:
-        n1 = effective.shape[0]
-        out = np.empty((3, n1))
-        pipe = np.empty((2, self.pipe_joints))
-        bend_radius = np.empty(n1 - self.hose_start)
+                           connector_moment: np.ndarray, axes: np.ndarray,
+                           out: RiserStresses) -> RiserStresses:
         stress_kernel(np.ascontiguousarray(z), effective, connector_moment,
-                      np.ascontiguousarray(axes), *self.kernel_tables, out[0], out[1], out[2],
-                      pipe[0], pipe[1], bend_radius)
-        return RiserStresses(out[0], out[1], out[2], pipe[0], pipe[1], bend_radius,
-                             self.allowable, self.minimum_bend_radius)
+                      np.ascontiguousarray(axes), self.centre_distance, self.area_inner,
+                      self.area_outer, self.friction_pressure, self.suction, self._constants,
+                      self.pipe_joints, self.hose_start,
+                      *(getattr(out, name) for name in _ARRAYS))
+        return out
+
+
+# RiserStresses' arrays, in the order stress_kernel writes them
+_ARRAYS = ('wall_tension', 'bending_moment', 'curvature', 'von_mises', 'utilisation',
+           'hose_bend_radius')
 
 
 @dataclass(frozen=True)

@@ -28,7 +28,7 @@ from dsm_sim.riser.params import RiserParams
 from dsm_sim.riser.rotation import frame_from_axis, quaternion_xyzw, transported_frames
 from dsm_sim.riser.statics import Memo, solve_static
 from dsm_sim.riser.step_kernel import (
-    outputs_kernel,
+    output_geometry_kernel,
     state_sum_kernel,
     worst_gap_kernel,
 )
@@ -104,8 +104,7 @@ class RiserSamples:
     vehicle_force: np.ndarray
     joint_positions: np.ndarray
     _axes: np.ndarray
-    _joint_scratch: np.ndarray  # the wall tension and curvature of the last sample, spare
-    _pipe_scratch: np.ndarray  # the von Mises stress of the last sample
+    _stresses: RiserStresses  # of the last sample: the arrays ``sample`` does not keep
 
 
 def _vector(name: str, value: object) -> np.ndarray:
@@ -336,17 +335,13 @@ class RiserSystem:
         return StressModel(self.params, self.lengths)
 
     def outputs(self) -> RiserOutputs:
-        """The outputs of the last step (its cached loads); compiled, the geometry and the
-        stresses by ``step_kernel.outputs_kernel``."""
+        """The outputs of the last step (its cached loads); compiled, the geometry by
+        ``step_kernel.output_geometry_kernel``."""
         s, forces = self._last_step("outputs")
-        n, stress = len(self.lengths), self.stress_model
+        n = len(self.lengths)
         joints, axes, tension = np.empty((n + 1, 3)), np.empty((n, 3)), np.empty(n + 1)
-        wall, moment, curvature = np.empty((3, n + 1))
-        von_mises, utilisation = np.empty((2, stress.pipe_joints))
-        bend_radius = np.empty(n + 1 - stress.hose_start)
-        top_tension, highest, chord = self._evaluate(
-            s, forces, joints, axes, tension, wall, moment, curvature, von_mises, utilisation,
-            bend_radius)
+        top_tension, highest, chord, stresses = self._evaluate(s, forces, joints, axes,
+                                                               tension)
         return RiserOutputs(
             time=self.time,
             positions=s.position.copy(),
@@ -364,8 +359,7 @@ class RiserSystem:
             # the largest tilt is that of the least downward axis
             rigid_max_tilt=_tilt_of(-highest),
             top_angle=_tilt_of(-axes[0, 2]),
-            stresses=RiserStresses(wall, moment, curvature, von_mises, utilisation,
-                                   bend_radius, stress.allowable, stress.minimum_bend_radius),
+            stresses=stresses,
         )
 
     def samples(self, count: int) -> RiserSamples:
@@ -379,19 +373,21 @@ class RiserSystem:
             buffer_position=np.empty((count, 3)),
             module_positions=np.empty((count, len(self._module_index), 3)),
             vehicle_force=np.empty((count, 3)), joint_positions=np.empty((n + 1, 3)),
-            _axes=np.empty((n, 3)), _joint_scratch=np.empty((2, n + 1)),
-            _pipe_scratch=np.empty(stress.pipe_joints))
+            _axes=np.empty((n, 3)), _stresses=stress.empty())
 
     def sample(self, samples: RiserSamples, row: int) -> None:
         """Row ``row`` of ``samples``: of the outputs of the last step, what a study records,
         the same numbers as ``outputs`` gives, without copying the state;
         ``samples.joint_positions`` this sample's joints."""
         s, forces = self._last_step("sample")
-        wall, curvature = samples._joint_scratch
-        top_tension, _, chord = self._evaluate(
-            s, forces, samples.joint_positions, samples._axes, samples.tension[row], wall,
-            samples.bending_moment[row], curvature, samples._pipe_scratch,
-            samples.utilisation[row], samples.hose_bend_radius[row])
+        spare = samples._stresses  # the stresses a study does not record: written over
+        stresses = RiserStresses(spare.wall_tension, samples.bending_moment[row],
+                                 spare.curvature, spare.von_mises, samples.utilisation[row],
+                                 samples.hose_bend_radius[row], spare.von_mises_allowable,
+                                 spare.hose_minimum_bend_radius)
+        top_tension, _, chord, _ = self._evaluate(s, forces, samples.joint_positions,
+                                                  samples._axes, samples.tension[row],
+                                                  stresses)
         samples.top_tension[row] = top_tension
         samples.rigid_angle[row] = _tilt_of(chord)
         samples.buffer_position[row] = s.position[self.buffer_index]
@@ -406,29 +402,22 @@ class RiserSystem:
                                                   self._bottom)
 
     def _evaluate(self, s: ChainState, forces: ChainForces, joints: np.ndarray,
-                  axes: np.ndarray, tension: np.ndarray, wall: np.ndarray, moment: np.ndarray,
-                  curvature: np.ndarray, von_mises: np.ndarray, utilisation: np.ndarray,
-                  bend_radius: np.ndarray) -> tuple[float, float, float]:
-        """The joints, body axes, tensions and stresses of ``outputs`` into the arrays given;
-        returns the top tension, the largest vertical component of a rigid element's axis
-        and the cosine of the rigid riser's chord with the downward vertical."""
+                  axes: np.ndarray, tension: np.ndarray, stresses: RiserStresses | None = None
+                  ) -> tuple[float, float, float, RiserStresses]:
+        """The joints, body axes and tensions of ``outputs`` into the arrays given and its
+        stresses (into ``stresses`` if given); returns the top tension, the largest vertical
+        component of a rigid element's axis, the cosine of the rigid riser's chord with the
+        downward vertical and the stresses."""
         if self.model.compiled:
-            return outputs_kernel(  # one memory layout for the kernel
+            top_tension, highest, chord = output_geometry_kernel(
                 np.ascontiguousarray(s.position), np.ascontiguousarray(s.rotation),
-                self._half_lengths, forces.tension, forces.top_force,
-                forces.bottom_force, self.rigid_slice.stop, self.buffer_index,
-                forces.connector_local_moment, self.stress_model.kernel_tables, joints, axes,
-                tension, wall, moment, curvature, von_mises, utilisation, bend_radius)
-        top_tension, highest, chord = self._output_geometry(s, forces, joints, tension)
-        axes[:] = s.rotation[:, :, 0]
-        stresses = self.stress_model.evaluate(joints[:, 2], tension,
-                                              forces.connector_local_moment, axes)
-        for out, values in ((wall, stresses.wall_tension), (moment, stresses.bending_moment),
-                            (curvature, stresses.curvature), (von_mises, stresses.von_mises),
-                            (utilisation, stresses.utilisation),
-                            (bend_radius, stresses.hose_bend_radius)):
-            out[:] = values
-        return top_tension, highest, chord
+                self._half_lengths, forces.tension, forces.top_force, forces.bottom_force,
+                self.rigid_slice.stop, self.buffer_index, joints, axes, tension)
+        else:
+            top_tension, highest, chord = self._output_geometry(s, forces, joints, tension)
+            axes[:] = s.rotation[:, :, 0]
+        return top_tension, highest, chord, self.stress_model.evaluate(
+            joints[:, 2], tension, forces.connector_local_moment, axes, stresses)
 
     def _output_geometry(self, s: ChainState, forces: ChainForces, joints: np.ndarray,
                          tension: np.ndarray) -> tuple[float, float, float]:
